@@ -10,7 +10,7 @@ same ramp (default 30 s: 0 -> 1500 rad/s, the paper's run-up).
 
 * rotorsweep runs in this process (project environment): the case with ``drive.kind = "speed"``,
   ``drive.acceleration = 50``, ``model.order = 2`` (linear structure, gyroscopic terms, exact
-  unbalance kinematics) and otherwise its defaults: modal reduction below 3 x the top speed and
+  unbalance kinematics) and otherwise its defaults: modal reduction below 1.5 x the top speed and
   DOP853 at rtol = 1e-6.  It runs at the default output rate (2000 samples/s, the headline time),
   sampled at ROSS's time steps (the accuracy cross-check on the same instants), and as a tight
   reference (``REFERENCE``: 10 x cutoff, rtol = 1e-9), sampled at ROSS's steps too.
@@ -31,7 +31,7 @@ per forward critical speed, the peak |u| (x deflection) and the peak radial ampl
 (bearing at z = 0) and the spin speed where it occurs; the speed axis is split at the geometric
 means of neighbouring forward critical speeds (of the whole 0 -> 1500 rad/s ramp), as the verdict
 does.  Then the peaks relative to rotorsweep's, and the differences of the whole node-1 history on
-ROSS's instants.  docs/performance-ross.md has a run and its discussion.
+ROSS's instants.  docs/performance.md (section "Against ROSS") has a run and its discussion.
 """
 
 from __future__ import annotations

@@ -9,7 +9,10 @@ The reference is the modal formulation with ``cutoff_ratio = 10`` (every mode be
 times the top speed, 14 modes for the paper rotor instead of 8) at ``rtol = 1e-9``: the
 unreduced finite-element system cannot serve, since at ``rtol = 1e-9`` Radau resolves its
 undamped mesh modes (up to 2e5 rad/s) and needs about 1.2e6 right-hand-side calls per
-simulated second (measured: 107 s of wall time for 1 s).  ``--quick`` runs a subset.
+simulated second (measured: 107 s of wall time for 1 s).  Each configuration but the references
+runs ``--repeat`` times (default 3; the median and the spread of the wall time are printed: this
+VM's run-to-run spread is 10-30 %), and the last line times the whole ``rotorsweep run`` process
+on the paper case, start-up included.  ``--quick`` runs a subset.
 """
 
 from __future__ import annotations
@@ -19,8 +22,10 @@ import json
 import os
 import platform
 import resource
+import statistics
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -49,8 +54,6 @@ QUICK = {"3 g (paper)", "3 g, order 2", "6 g", "20 g"}
 
 def one(overrides: list[str]) -> dict:
     """Run one configuration in this process and return its figures (called in a subprocess)."""
-    import tempfile
-
     import h5py
 
     from rotorsweep.runup import run_case
@@ -92,9 +95,27 @@ def paper_case(overrides: list[str]):
     return case_from_dict(apply_overrides(data, overrides))
 
 
+def run_config(overrides: list[str]) -> dict:
+    """One configuration in a fresh subprocess with single-threaded BLAS, as the CLI sets it."""
+    env = {**os.environ, **{v: "1" for v in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")}}
+    proc = subprocess.run([sys.executable, __file__, "--one", *overrides], capture_output=True, text=True,
+                          check=True, env=env)
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+def cli_wall_time() -> float:
+    """Wall time (s) of the whole ``rotorsweep run cases/paper_table2.toml --quiet`` process."""
+    script = Path(sys.executable).with_name("rotorsweep")
+    with tempfile.TemporaryDirectory() as tmp:
+        start = time.perf_counter()
+        subprocess.run([str(script), "run", str(CASE), "-o", str(Path(tmp) / "run.h5"), "--quiet"], check=True)
+        return time.perf_counter() - start
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--quick", action="store_true", help="only the default-tolerance paper cases")
+    parser.add_argument("--repeat", type=int, default=3, help="runs per configuration (references: one)")
     parser.add_argument("--one", nargs="*", help=argparse.SUPPRESS)
     parser.add_argument("--json", type=Path, help="also write all figures to this JSON file")
     args = parser.parse_args()
@@ -105,17 +126,21 @@ def main() -> None:
     results: dict[str, dict] = {}
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
           f"{platform.python_implementation()} {platform.python_version()}, one process per run, "
-          f"load average {os.getloadavg()[0]:.2f} at start")
-    header = (f"{'configuration':16} {'wall s':>7} {'CPU s':>6} {'steps':>7} {'RHS calls':>9} {'modes':>5} {'outcome':>9} "
-              f"{'final rad/s':>11} {'d final':>8} {'max d peak':>10} {'peaks mm':>24} {'RSS MB':>7}")
+          f"load average {os.getloadavg()[0]:.2f} at start; wall and CPU: median of {args.repeat} runs "
+          f"(references: 1), 'spread': fastest-slowest wall")
+    header = (f"{'configuration':16} {'wall s':>7} {'spread s':>10} {'CPU s':>6} {'steps':>7} {'RHS calls':>9} "
+              f"{'modes':>5} {'outcome':>9} {'final rad/s':>11} {'d final':>8} {'max d peak':>10} "
+              f"{'peaks mm':>24} {'RSS MB':>7}")
     print(header)
     for name, overrides, reference in CONFIGS:
         if args.quick and name not in QUICK:
             continue
-        env = {**os.environ, **{v: "1" for v in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")}}
-        proc = subprocess.run([sys.executable, __file__, "--one", *overrides], capture_output=True, text=True,
-                              check=True, env=env)  # single-threaded BLAS, as the CLI sets it
-        r = json.loads(proc.stdout.strip().splitlines()[-1])
+        runs = [run_config(overrides) for _ in range(1 if name.startswith("ref") else args.repeat)]
+        r = dict(runs[-1])
+        walls = sorted(x["wall_time"] for x in runs)
+        r["wall_time"] = statistics.median(walls)
+        r["cpu_time"] = statistics.median(x["cpu_time"] for x in runs)
+        r["wall_times"] = walls
         results[name] = r
         d_final = d_peak = ""
         if reference in results:
@@ -124,8 +149,14 @@ def main() -> None:
             rel = [abs(a / b - 1) for a, b in zip(r["peaks"], ref["peaks"]) if b > 0]
             d_peak = f"{max(rel) * 100:.3f}%" if rel else "-"
         peaks = "/".join(f"{p * 1e3:.3f}" for p in r["peaks"])
-        print(f"{name:16} {r['wall_time']:7.2f} {r['cpu_time']:6.2f} {r['steps']:7d} {r['nfev']:9d} {r['modes']:5d} {r['outcome']:>9} "
-              f"{r['final_speed']:11.2f} {d_final:>8} {d_peak:>10} {peaks:>24} {r['peak_rss_mb']:7.0f}", flush=True)
+        spread = f"{walls[0]:.2f}-{walls[-1]:.2f}"
+        print(f"{name:16} {r['wall_time']:7.2f} {spread:>10} {r['cpu_time']:6.2f} {r['steps']:7d} {r['nfev']:9d} "
+              f"{r['modes']:5d} {r['outcome']:>9} {r['final_speed']:11.2f} {d_final:>8} {d_peak:>10} {peaks:>24} "
+              f"{r['peak_rss_mb']:7.0f}", flush=True)
+    walls = sorted(cli_wall_time() for _ in range(args.repeat))
+    results["cli"] = {"wall_times": walls}
+    print(f"`rotorsweep run cases/paper_table2.toml --quiet`, whole process (start-up, imports, cached kernels, "
+          f"run, file): median {statistics.median(walls):.2f} s, spread {walls[0]:.2f}-{walls[-1]:.2f} s")
     if args.json:
         args.json.write_text(json.dumps(results, indent=1))
 

@@ -250,12 +250,12 @@ class Run(_Frozen):
     duration: Real = _quantity(10.0, unit="s", gt=0)
     output_rate: Real = _quantity(2000.0, unit="samples/s", gt=0)
     rtol: Real = _quantity(1e-6, unit="1", gt=0, lt=0.1)
-    atol: Real = _quantity(1e-8, unit="m", gt=0)
+    atol: Real = _quantity(1e-7, unit="m", gt=0)
     method: Literal["auto", "modal", "full"] = "auto"
     integrator: Literal["auto", "DOP853", "RK45", "Radau", "BDF", "LSODA"] = "auto"
-    cutoff_ratio: Real = _quantity(3.0, unit="1", gt=1)
+    cutoff_ratio: Real = _quantity(1.5, unit="1", gt=1)
     static_tolerance: Real = _quantity(0.01, unit="1", gt=0)
-    chunk: Real = _quantity(0.25, unit="s", gt=0)
+    chunk: Real = _quantity(1.0, unit="s", gt=0)
 
 
 class Modes(_Frozen):

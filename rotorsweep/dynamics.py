@@ -66,9 +66,13 @@ class RotorDynamics:
 
     def kernel_arguments(self) -> tuple:
         """The operators in the order ``kernels.equations_of_motion`` takes them after the drive values."""
+        p, r = self.polar.size, self.size
+        upper = np.triu_indices(r)
+        phi_rows = self.fields[p:, :r]
+        inertia_outer = self.polar_minus_transverse[:, None] * phi_rows[:, upper[0]] * phi_rows[:, upper[1]]
         return (
-            self.order, self.fields, self.polar, self.polar_minus_transverse, self.axial, self.mass_constant,
-            self.linear, self.damping, self.circulatory, *self.unbalance_arguments,
+            self.order, self.fields, self.polar, np.ascontiguousarray(inertia_outer), self.polar_minus_transverse,
+            self.axial, self.mass_constant, self.linear, self.damping, self.circulatory, *self.unbalance_arguments,
         )
 
     @property
@@ -143,6 +147,7 @@ class RotorDynamics:
 
 
 STATIC_TOLERANCE = 0.01  # largest relative error of the quasi-static unbalance response the basis may leave
+PAIR_TOLERANCE = 1e-6  # natural frequencies closer than this (relative) are one degenerate pair
 
 
 def modal_basis(
@@ -155,7 +160,8 @@ def modal_basis(
     ``K^-1 F`` under a unit force in x and in y at each unbalance node must reach it within
     ``static_tolerance`` (largest translation error over the nodes, relative).  Without that, a
     slow run (cutoff below the conical modes, say) would miss their static share of the orbit.
-    At least ``min_modes`` modes are kept (all of them if the model has fewer).
+    At least ``min_modes`` modes are kept (all of them if the model has fewer), and never half of
+    a degenerate pair (the two planes of an isotropic rotor): the basis keeps the rotor's symmetry.
     """
     if cutoff is None:
         return np.eye(model.n_dofs)
@@ -173,6 +179,10 @@ def modal_basis(
         error = np.abs(static[:, None, :] - np.cumsum(shares, axis=1)).max(axis=0) / np.abs(static).max(axis=0)
         enough = np.flatnonzero(error.max(axis=1) <= static_tolerance)
         count = max(count, int(enough[0]) + 1)
+    w = np.sqrt(np.clip(w2, 0.0, None))
+    count = min(count, w.size)
+    while count < w.size and w[count] - w[count - 1] <= PAIR_TOLERANCE * w[count]:
+        count += 1
     return vectors[:, :count]
 
 

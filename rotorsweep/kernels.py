@@ -142,17 +142,19 @@ def solve_spd(a, b, n):
         b[i] = s / a[i, i]
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath={"reassoc", "contract"})
 def equations_of_motion(
     y, drive_torque, prescribed_acceleration, load_torque, order,
-    fields, polar, polar_minus_transverse, axial, mass_constant, linear, damping, circulatory,
+    fields, polar, inertia_outer, polar_minus_transverse, axial, mass_constant, linear, damping, circulatory,
     unbalance_map, unbalance_mass, unbalance_eccentricity, unbalance_angle,
 ):
     """First-order right-hand side ``y_d`` of the run-up (same sums as ``RotorDynamics.mass_and_forces``).
 
     ``y = (q, q_d, W_drive, W_load, W_diss)``.  With ``prescribed_acceleration`` NaN the spin is
     free and ``drive_torque`` drives it; otherwise ``psi_dd`` is prescribed and the drive torque
-    is the reaction of the spin equation.
+    is the reaction of the spin equation.  ``inertia_outer[k]`` is the upper triangle, row by
+    row, of ``(J_p - J_t)_k phi_k phi_k'`` (``phi_k``: the phi row of ``fields`` at point ``k``),
+    so the 4th-order inertia ``sum_k (J_p - J_t)_k theta_k^2 phi_k phi_k'`` is one contiguous sum.
     """
     n = mass_constant.shape[0]
     r = n - 1
@@ -162,6 +164,7 @@ def equations_of_motion(
     psid = qd[r]
     m = mass_constant.copy()
     f = np.zeros(n)
+    packed = np.zeros(inertia_outer.shape[1])
     spin = 0.0
     for k in range(p):
         th = ph = thd = phd = 0.0
@@ -184,16 +187,20 @@ def equations_of_motion(
             m[i, r] += fields[p + k, i] * coupling
         if order == 4:
             dj = polar_minus_transverse[k]
-            h = dj * th * th
-            for i in range(r):  # upper triangle only: solve_spd reads no more
-                hi = h * fields[p + k, i]
-                for j in range(i, r):
-                    m[i, j] += hi * fields[p + k, j]
+            h = th * th
+            for i in range(packed.size):  # contiguous, vectorised: the costliest sum of the kernel
+                packed[i] += h * inertia_outer[k, i]
             s = 0.5 * axial[k] * (th * th + ph * ph)
             a += 2.0 * dj * th * thd * phd + s * ph
             b += -dj * th * phd * phd + s * th
         for i in range(r):
             f[i] -= fields[k, i] * b + fields[p + k, i] * a
+    if order == 4:  # upper triangle only: solve_spd reads no more
+        idx = 0
+        for i in range(r):
+            for j in range(i, r):
+                m[i, j] += packed[idx]
+                idx += 1
     for i in range(r):
         m[r, i] = m[i, r]
         acc = 0.0
@@ -223,7 +230,6 @@ def equations_of_motion(
         torque = load - f[r]
         for j in range(n):
             torque += m[r, j] * qdd[j]  # the lower triangle of m is intact
-
     dissipated = 0.0
     for i in range(r):
         row = 0.0

@@ -253,6 +253,19 @@ def _spectrum(ops: _StateOperators, speeds: np.ndarray) -> _Spectrum:
     return _Spectrum(speed=speeds, eigenvalue=eigenvalue, shape=shape, available=available)
 
 
+def modes_below(model: RotorModel, frequency: float, speed: float, basis: np.ndarray | None = None) -> int:
+    """Number of oscillating modes whose damped natural frequency at spin ``speed`` is ``<= frequency`` (rad/s).
+
+    On the model, or on its projection on a mass-normalised ``basis`` (faster; the low modes are
+    the same).  Gyroscopic coupling lowers backward whirl frequencies with speed, so this count
+    at the top speed of a run can exceed the count at rest.
+    """
+    ops = _state_operators(model, basis)
+    eigenvalue = np.linalg.eigvals(ops.a0 + speed * ops.a1)
+    floor = np.sqrt(np.finfo(float).eps) * np.abs(eigenvalue).max()
+    return int(np.sum((eigenvalue.imag > floor) & (eigenvalue.imag <= frequency)))
+
+
 def _track(spectrum: _Spectrum, count: int) -> np.ndarray:
     """Column indices (n_speeds, count): the ``count`` lowest modes at the first speed, followed by MAC."""
     if np.any(spectrum.available < count):

@@ -1,12 +1,14 @@
 """A run-up from a case to a result file: model, formulation choice, integration, verdict.
 
 ``method = "auto"`` integrates the Galerkin projection on the undamped modes at rest below
-``cutoff_ratio`` times the highest nominal spin speed of the run (plus any further modes the
-quasi-static unbalance response needs, ``run.static_tolerance``), with the explicit DOP853:
-the discarded modes lie far above every excitation frequency (the unbalance force turns at
-the spin speed), and removing them removes the stiffness that would otherwise force tiny
-explicit steps or an implicit method.  ``method = "full"`` integrates every finite-element
-DOF with the implicit Radau method.
+``cutoff_ratio`` (1.5) times the highest nominal spin speed of the run — counted at rest and at
+that speed, where gyroscopic coupling has lowered the backward whirls — plus any further modes
+the quasi-static unbalance response needs (``run.static_tolerance``), with the explicit DOP853.
+The discarded modes lie above every excitation frequency (the unbalance force turns at the
+spin speed) and respond to it quasi-statically, within the static tolerance; removing them
+removes the stiffness that would otherwise hold the explicit steps at their stability limit
+(docs/performance.md).  ``method = "full"`` integrates every finite-element DOF with the
+implicit Radau method.
 """
 
 from __future__ import annotations
@@ -23,7 +25,7 @@ from .drive import drive_from_case
 from .dynamics import RotorDynamics, modal_basis, reduce
 from .errors import SolverError
 from .h5io import atomic_h5, string_attr
-from .modal import critical_speeds
+from .modal import critical_speeds, modes_below
 from .model import RotorModel, build_model
 from .results import RunWriter
 from .transient import Chunk, RunupProblem, integrate
@@ -44,14 +46,23 @@ class Formulation:
     dynamics: RotorDynamics
 
 
-def choose_formulation(case: Case, model: RotorModel, top_speed: float) -> Formulation:
-    """Resolve ``run.method`` and ``run.integrator`` (``auto``) for this case; see the module docstring."""
+def choose_formulation(
+    case: Case, model: RotorModel, top_speed: float, campbell_basis: np.ndarray | None = None
+) -> Formulation:
+    """Resolve ``run.method`` and ``run.integrator`` (``auto``) for this case; see the module docstring.
+
+    The modal cutoff also counts the modes below it at ``top_speed`` (on ``campbell_basis`` if
+    given), so a backward whirl that gyroscopic coupling brings below the cutoff is kept.
+    """
     method = "modal" if case.run.method == "auto" else case.run.method
-    cutoff = case.run.cutoff_ratio * max(top_speed, 1.0) if method == "modal" else None
     integrator = case.run.integrator
     if integrator == "auto":
         integrator = "DOP853" if method == "modal" else "Radau"
-    basis = modal_basis(model, cutoff, case.run.static_tolerance)
+    if method != "modal":
+        return Formulation(method, integrator, None, reduce(model, modal_basis(model, None)))
+    cutoff = case.run.cutoff_ratio * max(top_speed, 1.0)
+    spinning = modes_below(model, cutoff, top_speed, campbell_basis)
+    basis = modal_basis(model, cutoff, case.run.static_tolerance, min_modes=max(2, spinning))
     return Formulation(method, integrator, cutoff, reduce(model, basis))
 
 
@@ -118,7 +129,7 @@ def run_case(case: Case, output: str | Path, progress: Progress | None = None) -
     found = critical_speeds(model, max_speed=search, basis=basis)
     reach = (found.forward >= low) & (found.forward <= top)
 
-    formulation = choose_formulation(case, model, top)
+    formulation = choose_formulation(case, model, top, basis)
     dyn = formulation.dynamics
     problem = RunupProblem(dyn, law, load)
     problem.warm_up()

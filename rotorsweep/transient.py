@@ -9,7 +9,8 @@ are yielded, so memory does not grow with the duration.
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+import math
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -24,17 +25,16 @@ from .kernels import equations_of_motion
 class RunupProblem:
     """Right-hand side of the first-order system for one rotor, drive law and load torque.
 
-    ``rhs`` evaluates the compiled kernel (``kernels.equations_of_motion``); with
-    ``compiled=False`` it uses the numpy reference ``RotorDynamics.mass_and_forces`` instead.
+    ``rhs(t, y)`` evaluates the compiled kernel (``kernels.equations_of_motion``); with
+    ``compiled=False`` it is ``reference_rhs``, from the numpy ``RotorDynamics.mass_and_forces``.
     """
 
     def __init__(self, dynamics: RotorDynamics, drive: DriveLaw, load_torque: float = 0.0, compiled: bool = True):
         self.dynamics = dynamics
         self.drive = drive
         self.load_torque = float(load_torque)
-        self.compiled = compiled
-        self._operators = dynamics.kernel_arguments()
         self._speed_index = 2 * dynamics.size + 1
+        self.rhs = self._compiled_rhs() if compiled else self.reference_rhs
 
     @property
     def size(self) -> int:
@@ -74,15 +74,18 @@ class RunupProblem:
         f[-1] += torque - load
         return np.linalg.solve(m, f), torque, load
 
-    def rhs(self, t: float, y: np.ndarray) -> np.ndarray:
-        """``y_d``: rates, accelerations, and drive, load and dissipated power (W)."""
-        if not self.compiled:
-            return self.reference_rhs(t, y)
-        if self.drive.prescribed:
-            torque, acceleration = 0.0, self.drive.acceleration(t)
-        else:
-            torque, acceleration = self.drive.torque(t, y[self._speed_index]), np.nan
-        return equations_of_motion(y, torque, acceleration, self.load_torque, *self._operators)
+    def _compiled_rhs(self) -> Callable[[float, np.ndarray], np.ndarray]:
+        """``rhs(t, y) = y_d``: rates, accelerations, and drive, load and dissipated power (W).
+
+        The compiled kernel with this problem's operators and drive law bound once: solve_ivp
+        calls it some 10^5 times per run, and each attribute lookup here would cost on each call.
+        """
+        kernel, operators, load, drive = equations_of_motion, self.dynamics.kernel_arguments(), self.load_torque, self.drive
+        if drive.prescribed:
+            acceleration = drive.acceleration
+            return lambda t, y: kernel(y, 0.0, acceleration(t), load, *operators)
+        torque, speed, free = drive.torque, self._speed_index, math.nan
+        return lambda t, y: kernel(y, torque(t, y[speed]), free, load, *operators)
 
     def reference_rhs(self, t: float, y: np.ndarray) -> np.ndarray:
         """The same right-hand side from the numpy statement of the equations (slow, readable)."""

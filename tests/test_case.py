@@ -57,8 +57,8 @@ def test_paper_case_has_the_table2_values():
     )
     assert case.drive == Drive(kind="torque", torque=0.1)
     assert case.model.order == 4
-    assert (case.run.duration, case.run.output_rate, case.run.rtol, case.run.atol) == (30.0, 2000.0, 1e-6, 1e-8)
-    assert (case.run.method, case.run.integrator, case.run.cutoff_ratio, case.run.chunk) == ("auto", "auto", 3.0, 0.25)
+    assert (case.run.duration, case.run.output_rate, case.run.rtol, case.run.atol) == (30.0, 2000.0, 1e-6, 1e-7)
+    assert (case.run.method, case.run.integrator, case.run.cutoff_ratio, case.run.chunk) == ("auto", "auto", 1.5, 1.0)
     assert (case.modes.max_speed, case.modes.speeds, case.modes.count) == (3000.0, 61, 8)
     assert (case.verdict.band, case.verdict.capture_fraction, case.verdict.capture_revolutions) == (0.15, 0.1, 20.0)
 
@@ -166,7 +166,7 @@ def test_round_trip_of_a_sectioned_shaft_with_a_disk():
 
 def test_resolved_case_has_all_defaults_and_no_nulls():
     resolved = case_to_dict(load_case(PAPER))
-    assert resolved["run"]["atol"] == 1e-8
+    assert resolved["run"]["atol"] == 1e-7
     assert resolved["verdict"] == {"band": 0.15, "capture_fraction": 0.1, "capture_revolutions": 20.0}
     assert resolved["bearing"][0]["cyx"] == 0.0
     assert "acceleration" not in resolved["drive"] and "z" not in resolved["unbalance"][0]

@@ -144,7 +144,7 @@ def test_check_prints_toml_that_loads_back_equal(tmp_path):
     printed = tmp_path / "resolved.toml"
     printed.write_text(result.stdout, encoding="utf-8")
     assert load_case(printed) == load_case(PAPER)
-    assert tomllib.loads(result.stdout)["run"]["atol"] == 1e-8
+    assert tomllib.loads(result.stdout)["run"]["atol"] == 1e-7
 
 
 def test_check_applies_nested_and_array_overrides():

@@ -27,9 +27,11 @@ from typer.testing import CliRunner
 
 from rotorsweep import cli
 from rotorsweep.case import case_from_dict, load_case
+from rotorsweep.dynamics import modal_basis
 from rotorsweep.fem import U, V, dof
+from rotorsweep.modal import campbell, modes_below
 from rotorsweep.model import build_model
-from rotorsweep.runup import run_case
+from rotorsweep.runup import choose_formulation, run_case
 from rotorsweep.transient import RunupProblem
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -335,12 +337,49 @@ def test_modal_path_converges_to_the_full_path(simulate, flexible):
     assert default_error < 1e-2
 
 
+def heavy_disk_rotor(flexible, top_speed: float, ratio: float = 1.5) -> tuple:
+    """The 4-element shaft with a disk of J_p = 0.2, J_t = 0.1 kg m^2: strong gyroscopic split.
+
+    The static-completeness rule is off (``run.static_tolerance = 1``) so that only the cutoff counts.
+    """
+    case = case_from_dict(flexible(disk=True, drive={"kind": "speed", "initial_speed": top_speed},
+                                         run={"cutoff_ratio": ratio, "static_tolerance": 1.0}) | {
+        "disk": [{"z": 0.9, "mass": 2.0, "polar_inertia": 0.2, "diametral_inertia": 0.1}]})
+    return case, build_model(case)
+
+
+def test_modes_below_counts_the_backward_whirl_that_gyroscopics_lower(flexible):
+    """At rest the third pair is at 820 rad/s; at 500 rad/s its backward whirl is at 673, forward at 1039.
+
+    Independent check: the Campbell diagram's tracked frequencies at both speeds.
+    """
+    _, model = heavy_disk_rotor(flexible, 500.0)
+    frequencies = campbell(model, [0.0, 500.0], 8).frequency
+    cutoff = 750.0
+    assert np.sum(frequencies[0] <= cutoff) == 4 and np.sum(frequencies[1] <= cutoff) == 5
+    assert modes_below(model, cutoff, 0.0) == 4
+    assert modes_below(model, cutoff, 500.0) == 5
+    basis = modal_basis(model, 5000.0)
+    assert modes_below(model, cutoff, 500.0, basis) == 5
+
+
+def test_modal_basis_keeps_the_mode_gyroscopics_bring_below_the_cutoff_and_whole_pairs(flexible):
+    """Cutoff 1.5 x 500 = 750 rad/s: 4 modes at rest, 5 at 500 rad/s, completed to the degenerate pair: 6."""
+    case, model = heavy_disk_rotor(flexible, 500.0)
+    assert choose_formulation(case, model, 500.0).dynamics.size == 6
+    assert modal_basis(model, 750.0, static_tolerance=1.0).shape[1] == 4
+    assert modal_basis(model, 750.0, static_tolerance=1.0, min_modes=3).shape[1] == 4  # never half a pair
+    lone = case_from_dict(flexible(disk=False, kyy=2e5))  # anisotropic: the planes split, no pairs
+    assert modal_basis(build_model(lone), 1.0, static_tolerance=1.0, min_modes=3).shape[1] == 3
+
+
 # --- 8. result files and the CLI -----------------------------------------------------------------
 
 
 def small_case(jeffcott_class, duration=2.0):
     rotor = jeffcott_class(zeta=0.05, unbalance_mass=0.01, eccentricity=0.01)
-    return rotor.case({"kind": "torque", "torque": 0.05, "initial_speed": 20.0}, {"duration": duration})
+    # 0.25 s chunks: the interrupt and failure tests need several chunks within 2 s
+    return rotor.case({"kind": "torque", "torque": 0.05, "initial_speed": 20.0}, {"duration": duration, "chunk": 0.25})
 
 
 def test_result_file_layout(tmp_path, jeffcott):
@@ -487,13 +526,13 @@ def test_interrupt_during_a_file_append_still_leaves_a_file(tmp_path, jeffcott, 
 @pytest.fixture
 def nan_after_half_a_second(monkeypatch):
     """The right-hand side returns NaN for t > 0.5 s: the integrator cannot continue."""
-    original = RunupProblem.rhs
+    original = RunupProblem._compiled_rhs
 
-    def failing(self, t, y):
-        out = original(self, t, y)
-        return np.full_like(out, np.nan) if t > 0.5 else out
+    def failing(self):
+        rhs = original(self)
+        return lambda t, y: np.full_like(y, np.nan) if t > 0.5 else rhs(t, y)
 
-    monkeypatch.setattr(RunupProblem, "rhs", failing)
+    monkeypatch.setattr(RunupProblem, "_compiled_rhs", failing)
 
 
 def test_solver_failure_gives_outcome_failed_and_a_file(tmp_path, jeffcott, nan_after_half_a_second):
