@@ -6,7 +6,7 @@ integration steps, right-hand-side calls, the per-critical peaks and final speed
 deviation from a tight-tolerance reference of the same case, and peak RSS.
 
 The reference is the modal formulation with ``cutoff_ratio = 10`` (every mode below ten
-times the top speed, 14 modes for the paper rotor instead of 8) at ``rtol = 1e-9``: the
+times the top speed, 14 modes for the paper rotor instead of 6) at ``rtol = 1e-9``: the
 unreduced finite-element system cannot serve, since at ``rtol = 1e-9`` Radau resolves its
 undamped mesh modes (up to 2e5 rad/s) and needs about 1.2e6 right-hand-side calls per
 simulated second (measured: 107 s of wall time for 1 s).  Each configuration but the references
