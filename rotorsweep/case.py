@@ -254,7 +254,7 @@ class Run(_Frozen):
     method: Literal["auto", "modal", "full"] = "auto"
     integrator: Literal["auto", "DOP853", "RK45", "Radau", "BDF", "LSODA"] = "auto"
     cutoff_ratio: Real = _quantity(1.5, unit="1", gt=1)
-    static_tolerance: Real = _quantity(0.01, unit="1", gt=0)
+    completeness_tolerance: Real = _quantity(0.01, unit="1", gt=0)
     chunk: Real = _quantity(1.0, unit="s", gt=0)
 
 

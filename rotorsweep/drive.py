@@ -72,6 +72,35 @@ class PrescribedSpeed:
         return self.initial_speed + self.acceleration_value * np.asarray(t)
 
 
+@dataclass(frozen=True)
+class SpinLoad:
+    """Load torque (N m) against the spin: Coulomb ``coulomb`` (N m), held at rest up to that value.
+
+    While the spin moves in ``direction`` (+1 forward, -1 backward) the load is
+    ``coulomb * direction``; at rest it is whatever holds the spin, up to ``coulomb`` (stick).
+    """
+
+    coulomb: float = 0.0
+
+    @property
+    def sticks(self) -> bool:
+        """Whether the load can hold the spin at rest (it has a Coulomb part)."""
+        return self.coulomb > 0.0
+
+    def torque(self, speed: float, direction: int) -> float:
+        """Load torque (N m) at ``speed`` (rad/s) while moving in ``direction``."""
+        return self.coulomb * direction
+
+    def constant(self, direction: int) -> float | None:
+        """The load torque if it does not depend on the speed (then it is bound once), else None."""
+        return self.coulomb * direction
+
+
+def load_from_case(case: Case) -> SpinLoad:
+    """The case's load torque laws."""
+    return SpinLoad(coulomb=case.drive.load_torque)
+
+
 def drive_from_case(case: Case, spin_inertia: float) -> ConstantTorque | Motor | PrescribedSpeed:
     """The case's drive law; ``acceleration`` of a torque drive means ``torque = acceleration x J_P``."""
     d = case.drive

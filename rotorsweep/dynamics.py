@@ -21,7 +21,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg
 
 from .fem import PHI, THETA, U, V, dof
 from .kernels import add_unbalances, unbalance_kinetic_energy
@@ -144,46 +143,6 @@ class RotorDynamics:
     def lateral(self, q: np.ndarray) -> np.ndarray:
         """Nodal ``(u, v, phi, theta)`` (m, rad) from ``q`` (states in columns): ``x = Phi eta``."""
         return self.basis @ q[: self.size]
-
-
-STATIC_TOLERANCE = 0.01  # largest relative error of the quasi-static unbalance response the basis may leave
-PAIR_TOLERANCE = 1e-6  # natural frequencies closer than this (relative) are one degenerate pair
-
-
-def modal_basis(
-    model: RotorModel, cutoff: float | None, static_tolerance: float = STATIC_TOLERANCE, min_modes: int = 2
-) -> np.ndarray:
-    """Undamped modes at rest (mass-normalised) for the reduced run-up; the identity if ``cutoff`` is None.
-
-    Keeps every mode below ``cutoff`` (rad/s) and, beyond that, as many more as the quasi-static
-    response needs: the modal sum ``sum_i phi_i phi_i' F / w_i^2`` of the static deflection
-    ``K^-1 F`` under a unit force in x and in y at each unbalance node must reach it within
-    ``static_tolerance`` (largest translation error over the nodes, relative).  Without that, a
-    slow run (cutoff below the conical modes, say) would miss their static share of the orbit.
-    At least ``min_modes`` modes are kept (all of them if the model has fewer), and never half of
-    a degenerate pair (the two planes of an isotropic rotor): the basis keeps the rotor's symmetry.
-    """
-    if cutoff is None:
-        return np.eye(model.n_dofs)
-    k = 0.5 * (model.stiffness + model.stiffness.T)
-    w2, vectors = scipy.linalg.eigh(k, model.linear_mass())
-    count = max(min_modes, int(np.sum(np.sqrt(np.clip(w2, 0.0, None)) <= cutoff)))
-    nodes = model.unbalances.node
-    if nodes.size and w2[0] > 1e-9 * w2[-1]:  # a rotor held by its bearings (K not singular)
-        forces = np.zeros((model.n_dofs, 2 * nodes.size))
-        forces[dof(nodes, U), np.arange(nodes.size)] = 1.0
-        forces[dof(nodes, V), nodes.size + np.arange(nodes.size)] = 1.0
-        translations = np.concatenate([dof(np.arange(model.mesh.n_nodes), c) for c in (U, V)])
-        shares = (vectors[translations, :, None] * (vectors.T @ forces)[None, :, :]) / w2[None, :, None]
-        static = shares.sum(axis=1)  # = K^-1 F on the translations
-        error = np.abs(static[:, None, :] - np.cumsum(shares, axis=1)).max(axis=0) / np.abs(static).max(axis=0)
-        enough = np.flatnonzero(error.max(axis=1) <= static_tolerance)
-        count = max(count, int(enough[0]) + 1)
-    w = np.sqrt(np.clip(w2, 0.0, None))
-    count = min(count, w.size)
-    while count < w.size and w[count] - w[count - 1] <= PAIR_TOLERANCE * w[count]:
-        count += 1
-    return vectors[:, :count]
 
 
 def reduce(model: RotorModel, basis: np.ndarray) -> RotorDynamics:

@@ -144,15 +144,16 @@ def solve_spd(a, b, n):
 
 @njit(cache=True, fastmath={"reassoc", "contract"})
 def equations_of_motion(
-    y, drive_torque, prescribed_acceleration, load_torque, order,
+    y, drive_torque, prescribed_acceleration, load, order,
     fields, polar, inertia_outer, polar_minus_transverse, axial, mass_constant, linear, damping, circulatory,
     unbalance_map, unbalance_mass, unbalance_eccentricity, unbalance_angle,
 ):
     """First-order right-hand side ``y_d`` of the run-up (same sums as ``RotorDynamics.mass_and_forces``).
 
     ``y = (q, q_d, W_drive, W_load, W_diss)``.  With ``prescribed_acceleration`` NaN the spin is
-    free and ``drive_torque`` drives it; otherwise ``psi_dd`` is prescribed and the drive torque
-    is the reaction of the spin equation.  ``inertia_outer[k]`` is the upper triangle, row by
+    free and ``drive_torque`` drives it against the ``load`` torque (N m, positive against a
+    forward spin); otherwise ``psi_dd`` is prescribed and the drive torque is the reaction of the
+    spin equation.  ``inertia_outer[k]`` is the upper triangle, row by
     row, of ``(J_p - J_t)_k phi_k phi_k'`` (``phi_k``: the phi row of ``fields`` at point ``k``),
     so the 4th-order inertia ``sum_k (J_p - J_t)_k theta_k^2 phi_k phi_k'`` is one contiguous sum.
     """
@@ -215,7 +216,6 @@ def equations_of_motion(
     if not (np.all(np.isfinite(m)) and np.all(np.isfinite(f))):
         out[:] = np.nan  # an overflowing trial step: solve_ivp rejects it and shrinks the step
         return out
-    load = load_torque * np.sign(psid)
     qdd = np.empty(n)
     if math.isnan(prescribed_acceleration):
         f[r] += drive_torque - load

@@ -57,12 +57,32 @@ class Unbalances:
 
 
 @dataclass(frozen=True)
+class Bearings:
+    """Linear bearings on ``node`` (0-based): ``stiffness`` (n, 2, 2) N/m and ``damping`` (n, 2, 2) N s/m.
+
+    Bearing ``b`` puts the force ``-(stiffness[b] (u, v) + damping[b] (u_d, v_d))`` (N) on the shaft.
+    """
+
+    node: np.ndarray
+    stiffness: np.ndarray
+    damping: np.ndarray
+
+    def forces(self, x: np.ndarray, xd: np.ndarray) -> np.ndarray:
+        """Force (N) of each bearing on the shaft, (2, samples, bearings) for ``x, x_d`` (n_dofs, samples)."""
+        u, v = dof(self.node, U), dof(self.node, V)
+        uv, uvd = np.stack([x[u], x[v]]), np.stack([xd[u], xd[v]])  # (2, bearings, samples)
+        force = -np.einsum("bij,jbs->ibs", self.stiffness, uv) - np.einsum("bij,jbs->ibs", self.damping, uvd)
+        return np.swapaxes(force, 1, 2)
+
+
+@dataclass(frozen=True)
 class RotorModel:
     """Linear operators and inertia points of a rotor; everything in SI units."""
 
     mesh: Mesh
     points: InertiaPoints
     unbalances: Unbalances
+    bearings: Bearings
     mass: np.ndarray
     stiffness: np.ndarray
     damping: np.ndarray
@@ -138,14 +158,23 @@ def _gram(rows: np.ndarray, weights: np.ndarray, other: np.ndarray | None = None
     return rows.T @ (weights[:, None] * (rows if other is None else other))
 
 
-def bearing_matrices(case: Case, mesh: Mesh, n_dofs: int) -> tuple[np.ndarray, np.ndarray]:
-    """Bearing stiffness and damping on ``(u, v)``: force ``-[kxx kxy; kyx kyy] [u; v]`` and likewise for c."""
+def build_bearings(case: Case, mesh: Mesh) -> Bearings:
+    """Bearing coefficients: force ``-[kxx kxy; kyx kyy] [u; v]`` and likewise for c."""
+    return Bearings(
+        node=np.asarray(mesh.bearing_nodes, dtype=int),
+        stiffness=np.array([[[b.kxx, b.kxy], [b.kyx, b.kyy]] for b in case.bearing], dtype=float),
+        damping=np.array([[[b.cxx, b.cxy], [b.cyx, b.cyy]] for b in case.bearing], dtype=float),
+    )
+
+
+def bearing_matrices(bearings: Bearings, n_dofs: int) -> tuple[np.ndarray, np.ndarray]:
+    """Bearing stiffness and damping assembled on the ``(u, v)`` DOFs of their nodes."""
     k = np.zeros((n_dofs, n_dofs))
     c = np.zeros((n_dofs, n_dofs))
-    for b, node in zip(case.bearing, mesh.bearing_nodes):
+    for node, kb, cb in zip(bearings.node, bearings.stiffness, bearings.damping):
         i = [dof(node, U), dof(node, V)]
-        k[np.ix_(i, i)] += [[b.kxx, b.kxy], [b.kyx, b.kyy]]
-        c[np.ix_(i, i)] += [[b.cxx, b.cxy], [b.cyx, b.cyy]]
+        k[np.ix_(i, i)] += kb
+        c[np.ix_(i, i)] += cb
     return k, c
 
 
@@ -154,7 +183,8 @@ def build_model(case: Case) -> RotorModel:
     mesh = build_mesh(case)
     p = build_points(case, mesh)
     n_dofs = DOFS_PER_NODE * mesh.n_nodes
-    k_bearing, c_bearing = bearing_matrices(case, mesh, n_dofs)
+    bearings = build_bearings(case, mesh)
+    k_bearing, c_bearing = bearing_matrices(bearings, n_dofs)
     unbalances = Unbalances(
         node=np.asarray(mesh.unbalance_nodes, dtype=int),
         mass=np.array([u.mass for u in case.unbalance], dtype=float),
@@ -165,6 +195,7 @@ def build_model(case: Case) -> RotorModel:
         mesh=mesh,
         points=p,
         unbalances=unbalances,
+        bearings=bearings,
         mass=_gram(p.u, p.mass) + _gram(p.v, p.mass) + _gram(p.theta, p.transverse) + _gram(p.phi, p.transverse),
         stiffness=_gram(p.dtheta, p.bending) + _gram(p.dphi, p.bending) + k_bearing,
         damping=c_bearing,

@@ -17,13 +17,14 @@ from .h5io import dataset, read_string_attr, string_attr
 from .verdict import Verdict
 
 RESPONSE_UNITS = {"u": "m", "v": "m", "phi": "rad", "theta": "rad"}
+BEARING_UNITS = {"force_x": "N", "force_y": "N"}
 ENERGY_UNITS = {name: "J" for name in ("kinetic", "potential", "drive_work", "load_work", "dissipated")}
 
 
 class RunWriter:
     """Streams the samples of one run into an open HDF5 file."""
 
-    def __init__(self, f: h5py.File, node_z: np.ndarray, chunk_samples: int):
+    def __init__(self, f: h5py.File, node_z: np.ndarray, chunk_samples: int, n_bearings: int):
         self.f = f
         n_nodes = node_z.size
         rows = max(1, min(chunk_samples, 4096))
@@ -33,10 +34,13 @@ class RunWriter:
         nodes = f.create_group("nodes")
         dataset(nodes, "z", node_z, "m", ("node",))
         f["nodes/z"].dims[0].attach_scale(f["node"])
+        dataset(f, "bearing_number", np.arange(1, n_bearings + 1, dtype=np.int32), "1", ("bearing_number",))
+        f["bearing_number"].attrs["long_name"] = "bearing number (1-based, in the order of the case's [[bearing]])"
         self.series: dict[str, h5py.Dataset] = {}
         for group, names, shape, dims in (
             ("spin", {"angle": "rad", "speed": "rad/s"}, (0,), ("time",)),
             ("response", RESPONSE_UNITS, (0, n_nodes), ("time", "node")),
+            ("bearing", BEARING_UNITS, (0, n_bearings), ("time", "bearing_number")),
             ("energy", ENERGY_UNITS, (0,), ("time",)),
         ):
             g = f.create_group(group)
@@ -76,6 +80,8 @@ class RunWriter:
 
     def write_verdict(self, verdict: Verdict, thresholds: dict[str, float]) -> None:
         g = self.f.create_group("verdict")
+        dataset(g, "critical", verdict.index.astype(np.int32), "1", ("critical",))
+        g["critical"].attrs["long_name"] = "number of the critical speed among the forward ones (1 = lowest)"
         for name, data, units in (
             ("index", verdict.index.astype(np.int32), "1"),
             ("critical_speed", verdict.criticals, "rad/s"),
@@ -85,15 +91,20 @@ class RunWriter:
             ("peak_node", verdict.peak_node.astype(np.int32), "1"),
             ("peak_time", verdict.peak_time, "s"),
             ("peak_speed", verdict.peak_speed, "rad/s"),
+            ("peak_bearing_load", verdict.peak_bearing_load, "N"),
+            ("peak_bearing", verdict.peak_bearing.astype(np.int32), "1"),
         ):
-            dataset(g, name, np.asarray(data), units)
+            dataset(g, name, np.asarray(data), units, ("critical",))
         string_attr(g, "outcome", verdict.outcome)
         g.attrs["final_speed"] = verdict.final_speed
         g.attrs["captured_index"] = verdict.captured_index or 0
         g.attrs["captured_speed"] = np.nan if verdict.captured_speed is None else verdict.captured_speed
         g.attrs["spin_acceleration"] = verdict.spin_acceleration
         g.attrs["nominal_acceleration"] = verdict.nominal_acceleration
-        g.attrs["units"] = "final_speed, captured_speed: rad/s; spin_acceleration, nominal_acceleration: rad/s^2"
+        g.attrs["stop_time"] = verdict.stop_time
+        g.attrs["units"] = (
+            "final_speed, captured_speed: rad/s; spin_acceleration, nominal_acceleration: rad/s^2; stop_time: s"
+        )
         for key, value in thresholds.items():
             g.attrs[key] = value
 
@@ -131,11 +142,14 @@ def read_run(path: str | Path) -> RunFile:
                 peak_node=g["peak_node"][()],
                 peak_time=g["peak_time"][()],
                 peak_speed=g["peak_speed"][()],
+                peak_bearing_load=g["peak_bearing_load"][()],
+                peak_bearing=g["peak_bearing"][()],
                 captured_index=captured or None,
                 captured_speed=float(g.attrs["captured_speed"]) if captured else None,
                 final_speed=float(g.attrs["final_speed"]),
                 spin_acceleration=float(g.attrs["spin_acceleration"]),
                 nominal_acceleration=float(g.attrs["nominal_acceleration"]),
+                stop_time=float(g.attrs["stop_time"]),
             )
         t = f["time"]
         attrs = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in f.attrs.items() if k != "case"}

@@ -2,13 +2,14 @@
 
 ``method = "auto"`` integrates the Galerkin projection on the undamped modes at rest below
 ``cutoff_ratio`` (1.5) times the highest nominal spin speed of the run — counted at rest and at
-that speed, where gyroscopic coupling has lowered the backward whirls — plus any further modes
-the quasi-static unbalance response needs (``run.static_tolerance``), with the explicit DOP853.
+that speed, where gyroscopic coupling has lowered the backward whirls — with the explicit DOP853.
 The discarded modes lie above every excitation frequency (the unbalance force turns at the
-spin speed) and respond to it quasi-statically, within the static tolerance; removing them
-removes the stiffness that would otherwise hold the explicit steps at their stability limit
-(docs/performance.md).  ``method = "full"`` integrates every finite-element DOF with the
-implicit Radau method.
+spin speed) and respond to it quasi-statically; their share is added back to every reported
+response by residual flexibility at the current spin speed (``reduction``), and more modes are
+kept until the steady response so corrected is complete within ``run.completeness_tolerance``
+across the run's speeds.  Removing them removes the stiffness that would otherwise hold the
+explicit steps at their stability limit (docs/performance.md).  ``method = "full"`` integrates
+every finite-element DOF with the implicit Radau method.
 """
 
 from __future__ import annotations
@@ -21,38 +22,48 @@ from pathlib import Path
 import numpy as np
 
 from .case import Case, case_hash, case_to_toml
-from .drive import drive_from_case
-from .dynamics import RotorDynamics, modal_basis, reduce
+from .drive import drive_from_case, load_from_case
+from .dynamics import RotorDynamics, reduce
 from .errors import SolverError
 from .h5io import atomic_h5, string_attr
 from .modal import critical_speeds, modes_below
-from .model import RotorModel, build_model
+from .fem import DOFS_PER_NODE, PHI, THETA, U, V
+from .model import Bearings, RotorModel, build_model
+from .reduction import ResidualResponse, complete_basis, modal_basis
 from .results import RunWriter
 from .transient import Chunk, RunupProblem, integrate
 from .verdict import PassageTracker, Verdict, judge
 
 CRITICAL_BASIS_RATIO = 5.0  # critical speeds of a run are found on the modes below this x the search speed
 CRITICAL_BASIS_MODES = 24  # ... and on this many modes at least
+RESIDUAL_RANGE = 1.05  # the residual table reaches this x the top nominal speed
 Progress = Callable[[float, float, int], None]  # (simulated time s, spin speed rad/s, criticals passed)
 
 
 @dataclass(frozen=True)
 class Formulation:
-    """How the run is integrated: ``method`` (modal | full), ``integrator`` and the kept modes."""
+    """How the run is integrated: ``method`` (modal | full), ``integrator`` and the kept modes.
+
+    ``residual`` adds the dropped modes' share to the response (None for the full model), and
+    ``completeness`` is the largest relative error of the corrected steady response (1).
+    """
 
     method: str
     integrator: str
     cutoff: float | None  # rad/s; None for the full model
     dynamics: RotorDynamics
+    residual: ResidualResponse | None = None
+    completeness: float = 0.0
 
 
 def choose_formulation(
-    case: Case, model: RotorModel, top_speed: float, campbell_basis: np.ndarray | None = None
+    case: Case, model: RotorModel, speed_range: tuple[float, float], campbell_basis: np.ndarray | None = None
 ) -> Formulation:
     """Resolve ``run.method`` and ``run.integrator`` (``auto``) for this case; see the module docstring.
 
-    The modal cutoff also counts the modes below it at ``top_speed`` (on ``campbell_basis`` if
-    given), so a backward whirl that gyroscopic coupling brings below the cutoff is kept.
+    ``speed_range`` (rad/s) is the lowest and highest nominal spin speed of the run.  The modal
+    cutoff also counts the modes below it at the top speed (on ``campbell_basis`` if given), so a
+    backward whirl that gyroscopic coupling brings below the cutoff is kept.
     """
     method = "modal" if case.run.method == "auto" else case.run.method
     integrator = case.run.integrator
@@ -60,10 +71,14 @@ def choose_formulation(
         integrator = "DOP853" if method == "modal" else "Radau"
     if method != "modal":
         return Formulation(method, integrator, None, reduce(model, modal_basis(model, None)))
-    cutoff = case.run.cutoff_ratio * max(top_speed, 1.0)
-    spinning = modes_below(model, cutoff, top_speed, campbell_basis)
-    basis = modal_basis(model, cutoff, case.run.static_tolerance, min_modes=max(2, spinning))
-    return Formulation(method, integrator, cutoff, reduce(model, basis))
+    low, top = speed_range
+    cutoff = case.run.cutoff_ratio * max(top, 1.0)
+    spinning = modes_below(model, cutoff, top, campbell_basis)
+    reduced = complete_basis(
+        model, cutoff, min(low, 0.0), RESIDUAL_RANGE * top + 1.0, case.run.completeness_tolerance,
+        min_modes=max(2, spinning),
+    )
+    return Formulation(method, integrator, cutoff, reduce(model, reduced.basis), reduced.residual, reduced.completeness)
 
 
 @dataclass
@@ -87,25 +102,53 @@ class RunSummary:
         return base
 
 
-def _samples(problem: RunupProblem, chunk: Chunk) -> dict[str, np.ndarray]:
-    """Derived per-sample series (SI) of one chunk, keyed like the result file's datasets."""
-    dyn = problem.dynamics
-    q, qd, work = problem.split(chunk.y)
-    x = dyn.lateral(q)  # (n_dofs, samples)
-    kinetic, potential = dyn.energies(q, qd)
-    return {
-        "spin/angle": q[-1],
-        "spin/speed": qd[-1],
-        "response/u": x[0::4].T,
-        "response/v": x[1::4].T,
-        "response/phi": x[2::4].T,
-        "response/theta": x[3::4].T,
-        "energy/kinetic": kinetic,
-        "energy/potential": potential,
-        "energy/drive_work": work[0],
-        "energy/load_work": work[1],
-        "energy/dissipated": work[2],
-    }
+class Sampler:
+    """Per-sample series (SI) of each chunk, keyed like the result file's datasets.
+
+    The response is the integrated modes plus the dropped modes' correction, which needs the spin
+    acceleration: the speed's central difference over the samples, carried across chunks.
+    """
+
+    def __init__(self, problem: RunupProblem, residual: ResidualResponse | None, bearings: Bearings):
+        self.problem, self.residual, self.bearings = problem, residual, bearings
+        self._previous: tuple[float, float] | None = None
+
+    def spin_acceleration(self, t: np.ndarray, speed: np.ndarray) -> np.ndarray:
+        """``psi_dd`` (rad/s^2) at the samples, from the speeds (with the previous chunk's last one)."""
+        carried = self._previous is not None
+        if carried:
+            t, speed = np.append(self._previous[0], t), np.append(self._previous[1], speed)
+        self._previous = (float(t[-1]), float(speed[-1]))
+        if t.size < 2:
+            return np.zeros(t.size)
+        rate = np.gradient(speed, t)
+        return rate[1:] if carried else rate
+
+    def __call__(self, chunk: Chunk) -> dict[str, np.ndarray]:
+        dyn = self.problem.dynamics
+        q, qd, work = self.problem.split(chunk.y)
+        x, xd = dyn.lateral(q), dyn.lateral(qd)  # (n_dofs, samples)
+        if self.residual is not None:
+            psidd = self.spin_acceleration(chunk.t, qd[-1])
+            dx, dxd = self.residual.correction(q[-1], qd[-1], psidd)
+            x, xd = x + dx, xd + dxd
+        kinetic, potential = dyn.energies(q, qd)
+        force = self.bearings.forces(x, xd)
+        return {
+            "spin/angle": q[-1],
+            "spin/speed": qd[-1],
+            "response/u": x[U::DOFS_PER_NODE].T,
+            "response/v": x[V::DOFS_PER_NODE].T,
+            "response/phi": x[PHI::DOFS_PER_NODE].T,
+            "response/theta": x[THETA::DOFS_PER_NODE].T,
+            "bearing/force_x": force[0],
+            "bearing/force_y": force[1],
+            "energy/kinetic": kinetic,
+            "energy/potential": potential,
+            "energy/drive_work": work[0],
+            "energy/load_work": work[1],
+            "energy/dissipated": work[2],
+        }
 
 
 def run_case(case: Case, output: str | Path, progress: Progress | None = None) -> RunSummary:
@@ -117,9 +160,9 @@ def run_case(case: Case, output: str | Path, progress: Progress | None = None) -
     started = time.perf_counter()
     model = build_model(case)
     law = drive_from_case(case, model.polar_inertia)
-    load = case.drive.load_torque
+    load = load_from_case(case)
     duration = case.run.duration
-    nominal = law.nominal_speed(np.linspace(0.0, duration, 201), model.polar_inertia, load)
+    nominal = law.nominal_speed(np.linspace(0.0, duration, 201), model.polar_inertia, load.coulomb)
     top = float(nominal.max())
     low = float(nominal.min())
     search = 1.25 * top * (1 + case.verdict.band) + 1.0
@@ -129,18 +172,19 @@ def run_case(case: Case, output: str | Path, progress: Progress | None = None) -
     found = critical_speeds(model, max_speed=search, basis=basis)
     reach = (found.forward >= low) & (found.forward <= top)
 
-    formulation = choose_formulation(case, model, top, basis)
+    formulation = choose_formulation(case, model, (low, top), basis)
     dyn = formulation.dynamics
     problem = RunupProblem(dyn, law, load)
     problem.warm_up()
     basis_scale = float(np.max(np.abs(dyn.basis)))
     atol = problem.absolute_tolerance(case.run.atol, basis_scale, formulation.cutoff or top or 1.0)
     tracker = PassageTracker(found.forward, reach, case.verdict.band)
+    sampler = Sampler(problem, formulation.residual, model.bearings)
     chunk_samples = max(1, int(round(case.run.chunk * case.run.output_rate)))
 
     outcome, message, interrupted = "running", "", False
     stats = {"nfev": 0, "njev": 0, "nlu": 0}
-    verdict = None
+    verdict, held_since = None, float("nan")
     with atomic_h5(output) as f:
         string_attr(f, "case", case_to_toml(case))
         string_attr(f, "case_hash", case_hash(case))
@@ -148,17 +192,20 @@ def run_case(case: Case, output: str | Path, progress: Progress | None = None) -
         string_attr(f, "integrator", formulation.integrator)
         f.attrs["modes_kept"] = dyn.size if formulation.method == "modal" else 0
         f.attrs["modal_cutoff"] = formulation.cutoff if formulation.cutoff is not None else np.nan
-        f.attrs["units"] = "modal_cutoff: rad/s; wall_time: s"
-        writer = RunWriter(f, model.mesh.z, chunk_samples)
+        f.attrs["completeness"] = formulation.completeness
+        f.attrs["units"] = "modal_cutoff: rad/s; completeness: 1; wall_time: s"
+        writer = RunWriter(f, model.mesh.z, chunk_samples, model.bearings.node.size)
         writer.write_criticals(found.forward, found.backward)
         try:
             for chunk in integrate(
                 problem, duration, case.run.output_rate, case.run.chunk, case.run.rtol, atol, formulation.integrator
             ):
-                values = _samples(problem, chunk)
+                values = sampler(chunk)
                 writer.append(chunk.t, values)
                 radial = np.hypot(values["response/u"], values["response/v"])
-                tracker.update(chunk.t, values["spin/speed"], radial)
+                tracker.update(chunk.t, values["spin/speed"], radial,
+                               np.hypot(values["bearing/force_x"], values["bearing/force_y"]))
+                held_since = chunk.held_since
                 for key in stats:
                     stats[key] += getattr(chunk, key)
                 if progress is not None:
@@ -172,10 +219,10 @@ def run_case(case: Case, output: str | Path, progress: Progress | None = None) -
             final_speed = float(f["spin/speed"][n - 1])
             start = max(0, n - _tail_samples(final_speed, case))
             t_tail, speed_tail = f["time"][start:n], f["spin/speed"][start:n]
-            nominal_rate = _nominal_acceleration(law, final_speed, float(t_tail[-1]), model, load)
+            nominal_rate = _nominal_acceleration(law, load, final_speed, float(t_tail[-1]), model)
             verdict = judge(
                 tracker, t_tail, speed_tail, nominal_rate, case.verdict.capture_fraction,
-                case.verdict.capture_revolutions,
+                case.verdict.capture_revolutions, held_since,
             )
             writer.write_verdict(verdict, case.verdict.model_dump())
         if outcome == "running":
@@ -193,13 +240,15 @@ def run_case(case: Case, output: str | Path, progress: Progress | None = None) -
 
 
 def _tail_samples(final_speed: float, case: Case) -> int:
-    """Samples covering twice the capture window (``capture_revolutions`` at the final speed)."""
-    window = case.verdict.capture_revolutions * 2 * np.pi / max(abs(final_speed), 1e-9)
+    """Samples covering twice the capture window (``capture_revolutions`` at the final speed); 3 at rest."""
+    if final_speed == 0.0:
+        return 3
+    window = case.verdict.capture_revolutions * 2 * np.pi / abs(final_speed)
     return int(min(2 * window * case.run.output_rate + 3, 1e9))
 
 
-def _nominal_acceleration(law, speed: float, t: float, model: RotorModel, load: float) -> float:
+def _nominal_acceleration(law, load, speed: float, t: float, model: RotorModel) -> float:
     """Spin acceleration (rad/s^2) of the rigid rotor at ``speed``: zero for a prescribed speed."""
     if law.prescribed:
         return 0.0
-    return (law.torque(t, speed) - load * np.sign(speed)) / model.polar_inertia
+    return (law.torque(t, speed) - load.torque(speed, -1 if speed < 0 else 1)) / model.polar_inertia

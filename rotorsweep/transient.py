@@ -5,6 +5,13 @@ State ``y = (eta, psi, eta_d, psi_d, W_drive, W_load, W_diss)``: the coordinates
 motion so that the energy ledger is as accurate as the solution itself.  Integration
 proceeds chunk by chunk (``run.chunk`` seconds); each chunk's samples at ``run.output_rate``
 are yielded, so memory does not grow with the duration.
+
+A Coulomb load torque ``T_c`` makes the spin *stick* (docs/model.md, sect. 5).  The spin is then
+in one of three motions: moving forward, moving backward (the load is ``+-T_c``, constant), or
+held at rest (``psi_dd = 0`` is prescribed, and the load is the torque that holds it).  Events
+of ``solve_ivp`` switch between them exactly: a moving spin whose speed reaches zero sticks if
+the holding torque is at most ``T_c`` and otherwise turns; a held spin is released when the
+holding torque it would need exceeds ``T_c``.
 """
 
 from __future__ import annotations
@@ -16,25 +23,32 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from .drive import DriveLaw
+from .drive import DriveLaw, SpinLoad
 from .dynamics import RotorDynamics
 from .errors import SolverError
 from .kernels import equations_of_motion
 
+HELD = 0
+"""Motion of a spin held at rest by the Coulomb load (the others are +1 forward and -1 backward)."""
+
+MAX_SWITCHES = 1000
+"""Stick/slip switches allowed in one chunk before the run is stopped as chattering."""
+
 
 class RunupProblem:
-    """Right-hand side of the first-order system for one rotor, drive law and load torque.
+    """Right-hand sides of the first-order system for one rotor, drive law and load.
 
-    ``rhs(t, y)`` evaluates the compiled kernel (``kernels.equations_of_motion``); with
+    ``rhs(motion)(t, y)`` evaluates the compiled kernel (``kernels.equations_of_motion``); with
     ``compiled=False`` it is ``reference_rhs``, from the numpy ``RotorDynamics.mass_and_forces``.
     """
 
-    def __init__(self, dynamics: RotorDynamics, drive: DriveLaw, load_torque: float = 0.0, compiled: bool = True):
+    def __init__(self, dynamics: RotorDynamics, drive: DriveLaw, load: SpinLoad = SpinLoad(), compiled: bool = True):
         self.dynamics = dynamics
         self.drive = drive
-        self.load_torque = float(load_torque)
-        self._speed_index = 2 * dynamics.size + 1
-        self.rhs = self._compiled_rhs() if compiled else self.reference_rhs
+        self.load = load
+        self.compiled = compiled
+        self.speed_index = 2 * dynamics.size + 1  # psi_d in y, and psi_dd in y_d
+        self._operators = dynamics.kernel_arguments()
 
     @property
     def size(self) -> int:
@@ -47,7 +61,7 @@ class RunupProblem:
 
     def initial_state(self) -> np.ndarray:
         y = np.zeros(self.size)
-        y[self._speed_index] = self.drive.initial_speed
+        y[self.speed_index] = self.drive.initial_speed
         return y
 
     def warm_up(self) -> None:
@@ -56,41 +70,103 @@ class RunupProblem:
         A Ctrl-C during compilation would be swallowed inside numba's callbacks; after this, the
         integration loop is the only place it can land.
         """
-        y = self.initial_state()[:, None]
-        self.rhs(0.0, y[:, 0])
-        q, qd, _ = self.split(y)
+        y = self.initial_state()
+        self.rhs(1)(0.0, y)
+        q, qd, _ = self.split(y[:, None])
         self.dynamics.energies(q, qd)
 
-    def accelerations(self, t: float, q: np.ndarray, qd: np.ndarray) -> tuple[np.ndarray, float, float]:
-        """Solve Lagrange's equations for ``q_dd``; also return the drive and load torques (N m)."""
-        m, f = self.dynamics.mass_and_forces(q, qd)
-        load = self.load_torque * np.sign(qd[-1])
-        if self.drive.prescribed:
-            psidd = self.drive.acceleration(t)
-            etadd = np.linalg.solve(m[:-1, :-1], f[:-1] - m[:-1, -1] * psidd)
-            torque = float(m[-1, :-1] @ etadd + m[-1, -1] * psidd - f[-1] + load)
-            return np.append(etadd, psidd), torque, load
-        torque = self.drive.torque(t, qd[-1])
-        f[-1] += torque - load
-        return np.linalg.solve(m, f), torque, load
+    # --- motions of the spin ------------------------------------------------------------------
 
-    def _compiled_rhs(self) -> Callable[[float, np.ndarray], np.ndarray]:
+    def initial_motion(self, t: float, y: np.ndarray) -> int:
+        """+1 or -1 (moving that way) or ``HELD`` for the state ``y`` at ``t``."""
+        speed = y[self.speed_index]
+        if speed != 0.0 or self.drive.prescribed or not self.load.sticks:
+            return -1 if speed < 0.0 else 1
+        return self._motion_from_rest(t, y)
+
+    def _motion_from_rest(self, t: float, y: np.ndarray) -> int:
+        holding = self.holding_torque(t, y)
+        if abs(holding) <= self.load.coulomb:
+            return HELD
+        return 1 if holding > 0 else -1
+
+    def holding_torque(self, t: float, y: np.ndarray) -> float:
+        """Load torque (N m) that would keep the spin at rest in the state ``y`` at ``t``.
+
+        The spin acceleration is affine in the net torque, ``psi_dd(T) = a0 + T a1``; two free
+        evaluations at net torques ``T_d`` and ``T_d - 1`` give ``a1``, and the holding load is
+        ``psi_dd(T_d) / a1``.
+        """
+        kernel, i = self._kernel, self.speed_index
+        drive = self.drive.torque(t, 0.0)
+        free = kernel(y, drive, math.nan, 0.0, *self._operators)[i]
+        unit = free - kernel(y, drive - 1.0, math.nan, 0.0, *self._operators)[i]
+        return free / unit
+
+    def after_event(self, motion: int, t: float, y: np.ndarray) -> tuple[int, np.ndarray]:
+        """The motion after an event of ``motion`` at ``t``, and the state to continue from."""
+        if motion == HELD:
+            return (1 if self.holding_torque(t, y) > 0 else -1), y
+        y = y.copy()
+        y[self.speed_index] = 0.0
+        return self._motion_from_rest(t, y), y
+
+    def events(self, motion: int) -> list[Callable[[float, np.ndarray], float]]:
+        """The terminal events of ``motion``: the speed reaching zero, or the release of a held spin."""
+        if self.drive.prescribed or not self.load.sticks:
+            return []
+        if motion == HELD:
+            coulomb = self.load.coulomb
+
+            def released(t: float, y: np.ndarray) -> float:
+                return coulomb - abs(self.holding_torque(t, y))
+
+            released.terminal, released.direction = True, -1
+            return [released]
+        i = self.speed_index
+
+        def stops(t: float, y: np.ndarray) -> float:
+            return y[i]
+
+        stops.terminal, stops.direction = True, -motion
+        return [stops]
+
+    # --- right-hand sides ---------------------------------------------------------------------
+
+    @property
+    def _kernel(self) -> Callable:
+        return equations_of_motion if self.compiled else self._reference_kernel
+
+    def rhs(self, motion: int) -> Callable[[float, np.ndarray], np.ndarray]:
         """``rhs(t, y) = y_d``: rates, accelerations, and drive, load and dissipated power (W).
 
-        The compiled kernel with this problem's operators and drive law bound once: solve_ivp
-        calls it some 10^5 times per run, and each attribute lookup here would cost on each call.
+        The kernel with this problem's operators, drive law and load bound once: solve_ivp calls
+        it some 10^5 times per run, and each attribute lookup here would cost on each call.
         """
-        kernel, operators, load, drive = equations_of_motion, self.dynamics.kernel_arguments(), self.load_torque, self.drive
-        if drive.prescribed:
-            acceleration = drive.acceleration
-            return lambda t, y: kernel(y, 0.0, acceleration(t), load, *operators)
-        torque, speed, free = drive.torque, self._speed_index, math.nan
-        return lambda t, y: kernel(y, torque(t, y[speed]), free, load, *operators)
+        kernel, operators, speed = self._kernel, self._operators, self.speed_index
+        if motion == HELD:
+            return lambda t, y: kernel(y, 0.0, 0.0, 0.0, *operators)
+        if self.drive.prescribed:
+            acceleration, load = self.drive.acceleration, self.load.torque
+            return lambda t, y: kernel(y, 0.0, acceleration(t), load(y[speed], -1 if y[speed] < 0 else 1), *operators)
+        torque, free, constant = self.drive.torque, math.nan, self.load.constant(motion)
+        if constant is not None:
+            return lambda t, y: kernel(y, torque(t, y[speed]), free, constant, *operators)
+        load = self.load.torque
+        return lambda t, y: kernel(y, torque(t, y[speed]), free, load(y[speed], motion), *operators)
 
-    def reference_rhs(self, t: float, y: np.ndarray) -> np.ndarray:
-        """The same right-hand side from the numpy statement of the equations (slow, readable)."""
+    def _reference_kernel(self, y, drive_torque, prescribed_acceleration, load, *operators) -> np.ndarray:
+        """The kernel's contract from the numpy statement of the equations (slow, readable)."""
         q, qd, _ = self.split(y)
-        qdd, torque, load = self.accelerations(t, q, qd)
+        m, f = self.dynamics.mass_and_forces(q, qd)
+        if math.isnan(prescribed_acceleration):
+            f[-1] += drive_torque - load
+            qdd = np.linalg.solve(m, f)
+            torque = drive_torque
+        else:
+            etadd = np.linalg.solve(m[:-1, :-1], f[:-1] - m[:-1, -1] * prescribed_acceleration)
+            qdd = np.append(etadd, prescribed_acceleration)
+            torque = float(m[-1] @ qdd - f[-1] + load)
         dissipated = float(self.dynamics.dissipation_power(q, qd))
         return np.concatenate((qd, qdd, (torque * qd[-1], load * qd[-1], dissipated)))
 
@@ -108,13 +184,19 @@ class RunupProblem:
 
 @dataclass(frozen=True)
 class Chunk:
-    """Samples ``t`` (s) and states ``y`` (state, sample) of one integration chunk, plus solver counts."""
+    """Samples ``t`` (s) and states ``y`` (state, sample) of one integration chunk, plus solver counts.
+
+    ``held`` tells whether the spin is held at rest at the chunk's end, and since when (``held_since``, s;
+    NaN when it is not held).
+    """
 
     t: np.ndarray
     y: np.ndarray
     nfev: int
     njev: int
     nlu: int
+    held: bool = False
+    held_since: float = math.nan
 
 
 def integrate(
@@ -129,25 +211,48 @@ def integrate(
 ) -> Iterator[Chunk]:
     """Integrate from ``t = 0`` to ``duration``; yield the initial sample, then each chunk's samples.
 
+    Sample ``k`` is at ``k / output_rate``; only one chunk's sample times exist at a time.
     Raises ``SolverError`` when ``solve_ivp`` fails (step size underflow, singular matrix, ...).
     """
     y = problem.initial_state() if y0 is None else np.asarray(y0, dtype=float)
-    n_samples = int(np.floor(duration * output_rate + 1e-9)) + 1
-    t_samples = np.arange(n_samples) / output_rate
+    motion = problem.initial_motion(0.0, y)
+    held_since = 0.0 if motion == HELD else math.nan
+    last = int(np.floor(duration * output_rate + 1e-9))  # index of the last sample
     per_chunk = max(1, int(round(chunk * output_rate)))
-    yield Chunk(t_samples[:1], y[:, None], 0, 0, 0)
+    yield Chunk(np.zeros(1), y[:, None], 0, 0, 0, motion == HELD, held_since)
     start = 0
-    while start < n_samples - 1:
-        stop = min(start + per_chunk, n_samples - 1)
-        t0, t1 = t_samples[start], t_samples[stop]
-        try:
-            with np.errstate(over="ignore", invalid="ignore"):  # rejected trial steps may overflow
-                sol = solve_ivp(problem.rhs, (t0, t1), y, method=method, t_eval=t_samples[start + 1 : stop + 1],
-                                rtol=rtol, atol=atol)
-        except (np.linalg.LinAlgError, ValueError, FloatingPointError) as exc:
-            raise SolverError(f"the solver failed near t = {t0:.6g} s: {exc}") from exc
-        if sol.status != 0 or not np.all(np.isfinite(sol.y)):
-            raise SolverError(f"the solver failed between t = {t0:.6g} s and {t1:.6g} s: {sol.message}")
-        y = sol.y[:, -1]
-        yield Chunk(sol.t, sol.y, sol.nfev, sol.njev, sol.nlu)
+    while start < last:
+        stop = min(start + per_chunk, last)
+        t_eval = np.arange(start + 1, stop + 1) / output_rate
+        t0, t1 = start / output_rate, stop / output_rate
+        times, states, counts = [], [], np.zeros(3, dtype=int)
+        for _ in range(MAX_SWITCHES):
+            sol = _solve(problem, motion, t0, t1, y, t_eval[t_eval > t0], rtol, atol, method)
+            times.append(sol.t)
+            states.append(sol.y)
+            counts += (sol.nfev, sol.njev, sol.nlu)
+            if sol.status != 1:
+                y = sol.y[:, -1]
+                break
+            t0 = float(next(te[0] for te in sol.t_events if te.size))
+            motion, y = problem.after_event(motion, t0, next(ye[0] for ye in sol.y_events if ye.size))
+            held_since = t0 if motion == HELD else math.nan
+            if t0 >= t1:
+                break
+        else:
+            raise SolverError(f"the spin switched between stick and slip {MAX_SWITCHES} times before t = {t1:.6g} s")
+        yield Chunk(np.concatenate(times), np.hstack(states), *counts.tolist(), motion == HELD, held_since)
         start = stop
+
+
+def _solve(problem, motion, t0, t1, y, t_eval, rtol, atol, method):
+    """One ``solve_ivp`` call of ``motion`` from ``t0`` to ``t1``, or to its first event."""
+    try:
+        with np.errstate(over="ignore", invalid="ignore"):  # rejected trial steps may overflow
+            sol = solve_ivp(problem.rhs(motion), (t0, t1), y, method=method, t_eval=t_eval, rtol=rtol, atol=atol,
+                            events=problem.events(motion) or None)
+    except (np.linalg.LinAlgError, ValueError, FloatingPointError) as exc:
+        raise SolverError(f"the solver failed near t = {t0:.6g} s: {exc}") from exc
+    if sol.status == -1 or not np.all(np.isfinite(sol.y)):
+        raise SolverError(f"the solver failed between t = {t0:.6g} s and {t1:.6g} s: {sol.message}")
+    return sol

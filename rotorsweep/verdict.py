@@ -13,8 +13,12 @@ Definitions (thresholds are the case's ``[verdict]`` keys, see docs/results.md):
   the mean spin acceleration (least-squares slope) is below ``capture_fraction`` times the
   nominal acceleration at the final speed, with the final speed inside ``w_k``'s band.
   Hardening (``model.order = 4``) can hold the spin slightly above ``w_k``; the band allows it.
-* Outcome: ``captured``; else ``passed`` if every critical within reach was passed; else
-  ``incomplete`` (the duration ended before the spin got through).
+* The *peak bearing load* of critical ``k`` is the largest bearing force magnitude
+  ``sqrt(F_x^2 + F_y^2)`` over all bearings in the same part of the speed axis.
+* The run *stopped* when the spin is held at rest by the Coulomb load at the end (it came to
+  rest and stayed, or never started).
+* Outcome: ``stopped``; else ``captured``; else ``passed`` if every critical within reach was
+  passed; else ``incomplete`` (the duration ended before the spin got through).
 """
 
 from __future__ import annotations
@@ -39,6 +43,8 @@ class PassageTracker:
     peak_node: np.ndarray = field(init=False)
     peak_time: np.ndarray = field(init=False)
     peak_speed: np.ndarray = field(init=False)
+    peak_bearing_load: np.ndarray = field(init=False)
+    peak_bearing: np.ndarray = field(init=False)
     passage_time: np.ndarray = field(init=False)
     edges: np.ndarray = field(init=False)
     min_speed: float = field(init=False, default=np.inf)
@@ -51,17 +57,23 @@ class PassageTracker:
         self.peak_node = np.full(n, -1)
         self.peak_time = np.full(n, np.nan)
         self.peak_speed = np.full(n, np.nan)
+        self.peak_bearing_load = np.zeros(n)
+        self.peak_bearing = np.full(n, -1)
         self.passage_time = np.full(n, np.nan)
         self.edges = np.concatenate([[-np.inf], np.sqrt(self.criticals[:-1] * self.criticals[1:]), [np.inf]])
 
-    def update(self, t: np.ndarray, speed: np.ndarray, radial: np.ndarray) -> None:
-        """Add samples: times (s), spin speeds (rad/s) and radial amplitudes (m) of shape (sample, node)."""
+    def update(self, t: np.ndarray, speed: np.ndarray, radial: np.ndarray, bearing_load: np.ndarray) -> None:
+        """Add samples: times (s), spin speeds (rad/s), radial amplitudes (m) of shape (sample, node)
+        and bearing load magnitudes (N) of shape (sample, bearing)."""
         if t.size == 0:
             return
         self.min_speed = min(self.min_speed, float(speed.min()))
         self.max_speed = max(self.max_speed, float(speed.max()))
+        rows = np.arange(t.size)
         node = np.argmax(radial, axis=1)
-        amplitude = radial[np.arange(t.size), node]
+        amplitude = radial[rows, node]
+        bearing = np.argmax(bearing_load, axis=1)
+        load = bearing_load[rows, bearing]
         part = np.searchsorted(self.edges, speed, side="right") - 1
         for k in range(self.criticals.size):
             inside = np.flatnonzero(part == k)
@@ -72,6 +84,10 @@ class PassageTracker:
                     self.peak_node[k] = node[best]
                     self.peak_time[k] = t[best]
                     self.peak_speed[k] = speed[best]
+                loudest = inside[np.argmax(load[inside])]
+                if load[loudest] > self.peak_bearing_load[k]:
+                    self.peak_bearing_load[k] = load[loudest]
+                    self.peak_bearing[k] = bearing[loudest]
         tt, ss = (t, speed) if self._last is None else (np.append(self._last[0], t), np.append(self._last[1], speed))
         for k in np.flatnonzero(np.isnan(self.passage_time)):
             w = self.criticals[k]
@@ -92,7 +108,7 @@ class PassageTracker:
 class Verdict:
     """Per forward critical speed within reach (arrays), and the run's outcome."""
 
-    outcome: str  # passed | captured | incomplete (interrupted / failed are set by the runner)
+    outcome: str  # stopped | passed | captured | incomplete (interrupted / failed are set by the runner)
     index: np.ndarray  # 1-based number of each critical among the forward critical speeds
     criticals: np.ndarray
     passed: np.ndarray
@@ -101,11 +117,14 @@ class Verdict:
     peak_node: np.ndarray  # 1-based, 0 when no sample fell in the band
     peak_time: np.ndarray
     peak_speed: np.ndarray
+    peak_bearing_load: np.ndarray  # N
+    peak_bearing: np.ndarray  # 1-based, 0 when no sample fell in the band
     captured_index: int | None  # the captured critical's ``index``
     captured_speed: float | None
     final_speed: float
     spin_acceleration: float  # mean over the capture window (rad/s^2)
     nominal_acceleration: float  # of the rigid rotor at the final speed (rad/s^2)
+    stop_time: float = np.nan  # when the spin came to rest for good (s); NaN unless stopped
 
     def as_json(self) -> dict:
         """The ``--json`` document (SI units: rad/s, s, m)."""
@@ -118,11 +137,19 @@ class Verdict:
                 "peak_amplitude": _finite_or_none(self.peak_amplitude[k]),
                 "peak_node": int(self.peak_node[k]) or None,
                 "peak_speed": _finite_or_none(self.peak_speed[k]),
+                "peak_bearing_load": _finite_or_none(self.peak_bearing_load[k]),
+                "peak_bearing": int(self.peak_bearing[k]) or None,
             }
             for k in range(self.criticals.size)
         ]
         captured = None if self.captured_index is None else {"index": self.captured_index, "speed": self.captured_speed}
-        return {"outcome": self.outcome, "final_speed": self.final_speed, "criticals": criticals, "captured": captured}
+        return {
+            "outcome": self.outcome,
+            "final_speed": self.final_speed,
+            "stop_time": _finite_or_none(self.stop_time),
+            "criticals": criticals,
+            "captured": captured,
+        }
 
 
 def _finite_or_none(value: float) -> float | None:
@@ -149,19 +176,26 @@ def judge(
     nominal_acceleration: float,
     capture_fraction: float,
     capture_revolutions: float,
+    held_since: float = np.nan,
 ) -> Verdict:
-    """Classify the run from its passages and the tail of its spin-speed history."""
+    """Classify the run from its passages and the tail of its spin-speed history.
+
+    ``held_since`` (s) is when the spin came to rest for good, NaN if it is not held at the end.
+    """
     sel = np.flatnonzero(tracker.reach)
     criticals = tracker.criticals[sel]
     passed = tracker.passed()[sel]
     final = float(speed_tail[-1])
     slope = mean_acceleration(t_tail, speed_tail, capture_revolutions)
     captured_index = captured_speed = None
-    if nominal_acceleration > 0 and slope < capture_fraction * nominal_acceleration:
+    stopped = not np.isnan(held_since)
+    if not stopped and nominal_acceleration > 0 and slope < capture_fraction * nominal_acceleration:
         near = np.flatnonzero(~passed & (np.abs(final / criticals - 1.0) <= tracker.band))
         if near.size:
             captured_index, captured_speed = int(sel[near[0]]) + 1, final
-    if captured_index is not None:
+    if stopped:
+        outcome = "stopped"
+    elif captured_index is not None:
         outcome = "captured"
     elif np.all(passed):
         outcome = "passed"
@@ -177,9 +211,12 @@ def judge(
         peak_node=tracker.peak_node[sel] + 1,
         peak_time=tracker.peak_time[sel],
         peak_speed=tracker.peak_speed[sel],
+        peak_bearing_load=np.where(tracker.peak_bearing[sel] >= 0, tracker.peak_bearing_load[sel], np.nan),
+        peak_bearing=tracker.peak_bearing[sel] + 1,
         captured_index=captured_index,
         captured_speed=captured_speed,
         final_speed=final,
         spin_acceleration=slope,
         nominal_acceleration=nominal_acceleration,
+        stop_time=held_since,
     )

@@ -12,12 +12,13 @@ import numpy as np
 import pytest
 
 from rotorsweep.case import case_from_dict
-from rotorsweep.drive import ConstantTorque, Motor, PrescribedSpeed
-from rotorsweep.dynamics import modal_basis, reduce
-from rotorsweep.kernels import unbalance_kinematics
+from rotorsweep.drive import ConstantTorque, Motor, PrescribedSpeed, SpinLoad
+from rotorsweep.dynamics import reduce
 from rotorsweep.fem import PHI, THETA, U, V, dof
+from rotorsweep.kernels import unbalance_kinematics
 from rotorsweep.model import build_model
-from rotorsweep.transient import RunupProblem, integrate
+from rotorsweep.reduction import modal_basis
+from rotorsweep.transient import HELD, RunupProblem, integrate
 
 RNG_SEED = 20240611
 
@@ -316,17 +317,19 @@ def test_lagrange_check_detects_an_inconsistent_term(term, terms):
 
 @pytest.mark.parametrize("order", [2, 4])
 def test_compiled_kernel_equals_the_numpy_reference(order):
-    """``RunupProblem.rhs`` (numba) and ``reference_rhs`` (numpy) agree to rounding for every drive kind."""
+    """``RunupProblem.rhs`` (numba) and the numpy reference agree to rounding for every drive kind and motion."""
     case, model = small_rotor(order, kxy=2e4, damping=30.0)
     dyn = reduce(model, modal_basis(model, 3000.0))
     rng = np.random.default_rng(RNG_SEED + order)
     for drive in (ConstantTorque(0.3, 200.0), PrescribedSpeed(200.0, 40.0), Motor(1.0, 500.0, 200.0)):
-        problem = RunupProblem(dyn, drive, load_torque=0.05)
-        for _ in range(3):
-            q, qd = random_rotor_state(dyn, rng)
-            y = np.concatenate([q, qd, rng.normal(size=3)])
-            compiled, reference = problem.rhs(0.3, y), problem.reference_rhs(0.3, y)
-            np.testing.assert_allclose(compiled, reference, rtol=1e-9, atol=1e-9 * np.max(np.abs(reference)))
+        problem = RunupProblem(dyn, drive, SpinLoad(0.05))
+        numpy_twin = RunupProblem(dyn, drive, SpinLoad(0.05), compiled=False)
+        for motion in (1, -1, HELD):
+            for _ in range(3):
+                q, qd = random_rotor_state(dyn, rng)
+                y = np.concatenate([q, qd, rng.normal(size=3)])
+                compiled, reference = problem.rhs(motion)(0.3, y), numpy_twin.rhs(motion)(0.3, y)
+                np.testing.assert_allclose(compiled, reference, rtol=1e-9, atol=1e-9 * np.max(np.abs(reference)))
 
 
 # --- energy conservation and the energy ledger in time ------------------------------------------

@@ -27,7 +27,7 @@ from typer.testing import CliRunner
 
 from rotorsweep import cli
 from rotorsweep.case import case_from_dict, load_case
-from rotorsweep.dynamics import modal_basis
+from rotorsweep.reduction import modal_basis
 from rotorsweep.fem import U, V, dof
 from rotorsweep.modal import campbell, modes_below
 from rotorsweep.model import build_model
@@ -309,11 +309,12 @@ def test_modal_path_converges_to_the_full_path(simulate, flexible):
     agrees to 1e-4 rad/s (1e-5 at 30).  With the default static tolerance (1 %) even the lowest
     ratio keeps enough modes for an error below 1 %.
     """
-    def case(method, ratio=3.0, static_tolerance=1.0):
+    def case(method, ratio=3.0, completeness_tolerance=1.0):
         return flexible(elements=4, damping=20.0, disk=False, order=4,
                         drive={"kind": "torque", "torque": 0.1, "initial_speed": 100.0},
                         run={"duration": 0.3, "output_rate": 1000.0, "rtol": 1e-8, "atol": 1e-10,
-                             "method": method, "cutoff_ratio": ratio, "static_tolerance": static_tolerance})
+                             "method": method, "cutoff_ratio": ratio,
+                             "completeness_tolerance": completeness_tolerance})
 
     full = simulate(case("full"), "full.h5")
     assert full.attrs["method"] == "full" and full.attrs["integrator"] == "Radau"
@@ -330,7 +331,7 @@ def test_modal_path_converges_to_the_full_path(simulate, flexible):
     assert kept == sorted(kept) and len(set(kept)) == len(kept)
     assert all(b < a for a, b in zip(errors, errors[1:]))
     assert errors[-1] < 2e-3
-    default = simulate(case("modal", 1.5, static_tolerance=0.01), "modal-default.h5")
+    default = simulate(case("modal", 1.5, completeness_tolerance=0.01), "modal-default.h5")
     default_error = max(np.abs(default.u - full.u).max(), np.abs(default.v - full.v).max()) / scale
     print(f"measured: default static tolerance at ratio 1.5: {int(default.attrs['modes_kept'])} modes, "
           f"error {default_error:.1e}")
@@ -340,10 +341,10 @@ def test_modal_path_converges_to_the_full_path(simulate, flexible):
 def heavy_disk_rotor(flexible, top_speed: float, ratio: float = 1.5) -> tuple:
     """The 4-element shaft with a disk of J_p = 0.2, J_t = 0.1 kg m^2: strong gyroscopic split.
 
-    The static-completeness rule is off (``run.static_tolerance = 1``) so that only the cutoff counts.
+    The completeness rule is off (``run.completeness_tolerance = 1``) so that only the cutoff counts.
     """
     case = case_from_dict(flexible(disk=True, drive={"kind": "speed", "initial_speed": top_speed},
-                                         run={"cutoff_ratio": ratio, "static_tolerance": 1.0}) | {
+                                         run={"cutoff_ratio": ratio, "completeness_tolerance": 1.0}) | {
         "disk": [{"z": 0.9, "mass": 2.0, "polar_inertia": 0.2, "diametral_inertia": 0.1}]})
     return case, build_model(case)
 
@@ -366,11 +367,11 @@ def test_modes_below_counts_the_backward_whirl_that_gyroscopics_lower(flexible):
 def test_modal_basis_keeps_the_mode_gyroscopics_bring_below_the_cutoff_and_whole_pairs(flexible):
     """Cutoff 1.5 x 500 = 750 rad/s: 4 modes at rest, 5 at 500 rad/s, completed to the degenerate pair: 6."""
     case, model = heavy_disk_rotor(flexible, 500.0)
-    assert choose_formulation(case, model, 500.0).dynamics.size == 6
-    assert modal_basis(model, 750.0, static_tolerance=1.0).shape[1] == 4
-    assert modal_basis(model, 750.0, static_tolerance=1.0, min_modes=3).shape[1] == 4  # never half a pair
+    assert choose_formulation(case, model, (0.0, 500.0)).dynamics.size == 6
+    assert modal_basis(model, 750.0).shape[1] == 4
+    assert modal_basis(model, 750.0, min_modes=3).shape[1] == 4  # never half a pair
     lone = case_from_dict(flexible(disk=False, kyy=2e5))  # anisotropic: the planes split, no pairs
-    assert modal_basis(build_model(lone), 1.0, static_tolerance=1.0, min_modes=3).shape[1] == 3
+    assert modal_basis(build_model(lone), 1.0, min_modes=3).shape[1] == 3
 
 
 # --- 8. result files and the CLI -----------------------------------------------------------------
@@ -406,14 +407,19 @@ def test_result_file_layout(tmp_path, jeffcott):
     assert spin["speed"].dims == ("time",) and spin["speed"].attrs["units"] == "rad/s"
     assert set(energy.data_vars) == {"kinetic", "potential", "drive_work", "load_work", "dissipated"}
     assert all(energy[name].attrs["units"] == "J" for name in energy.data_vars)
-    for ds in (response, spin, energy):
+    bearing = xr.open_dataset(path, engine="h5netcdf", group="bearing")
+    assert bearing["force_x"].dims == ("time", "bearing_number") and bearing["force_y"].attrs["units"] == "N"
+    verdict = xr.open_dataset(path, engine="h5netcdf", group="verdict")
+    assert verdict["peak_bearing_load"].dims == ("critical",) and verdict["peak_bearing_load"].attrs["units"] == "N"
+    np.testing.assert_array_equal(verdict["critical"].values, verdict["index"].values)
+    for ds in (response, spin, energy, bearing, verdict):
         ds.close()
     missing = []
     with h5py.File(path, "r") as f:
         f.visititems(lambda name, obj: missing.append(name)
                      if isinstance(obj, h5py.Dataset) and "units" not in obj.attrs else None)
         assert not missing, missing
-        for key in ("rotorsweep_version", "case", "outcome"):
+        for key in ("rotorsweep_version", "case", "outcome", "completeness"):
             assert key in f.attrs
         assert f.attrs["outcome"] == "passed"
         assert case_from_dict(tomllib.loads(f.attrs["case"])) == case
@@ -434,11 +440,16 @@ def test_cli_json_report(tmp_path, jeffcott):
     assert report["outcome"] == "passed" and report["captured"] is None
     assert len(report["criticals"]) == 1
     critical = report["criticals"][0]
-    assert set(critical) == {"index", "speed", "passed", "passage_time", "peak_amplitude", "peak_node", "peak_speed"}
+    assert set(critical) == {"index", "speed", "passed", "passage_time", "peak_amplitude", "peak_node", "peak_speed",
+                             "peak_bearing_load", "peak_bearing"}
     assert critical["index"] == 1 and critical["passed"] is True and critical["peak_node"] in (1, 2, 3)
+    assert critical["peak_bearing"] in (1, 2) and report["stop_time"] is None
     with h5py.File(out, "r") as f:
         assert report["final_speed"] == pytest.approx(float(f["spin/speed"][-1]))
         assert critical["peak_amplitude"] == pytest.approx(float(f["verdict/peak_amplitude"][0]))
+        loads = np.hypot(f["bearing/force_x"][()], f["bearing/force_y"][()])
+        assert critical["peak_bearing_load"] == pytest.approx(float(f["verdict/peak_bearing_load"][0]))
+        assert critical["peak_bearing_load"] <= loads.max() * (1 + 1e-12)
 
 
 def rotorsweep_command() -> list[str]:
@@ -526,13 +537,13 @@ def test_interrupt_during_a_file_append_still_leaves_a_file(tmp_path, jeffcott, 
 @pytest.fixture
 def nan_after_half_a_second(monkeypatch):
     """The right-hand side returns NaN for t > 0.5 s: the integrator cannot continue."""
-    original = RunupProblem._compiled_rhs
+    original = RunupProblem.rhs
 
-    def failing(self):
-        rhs = original(self)
+    def failing(self, motion):
+        rhs = original(self, motion)
         return lambda t, y: np.full_like(y, np.nan) if t > 0.5 else rhs(t, y)
 
-    monkeypatch.setattr(RunupProblem, "_compiled_rhs", failing)
+    monkeypatch.setattr(RunupProblem, "rhs", failing)
 
 
 def test_solver_failure_gives_outcome_failed_and_a_file(tmp_path, jeffcott, nan_after_half_a_second):

@@ -12,7 +12,7 @@ def test_a_critical_in_reach_but_never_reached_has_no_peak():
     t = np.linspace(0.0, 1.4, 141)
     speed = 10.0 * t
     radial = np.exp(-((speed - 10.5) ** 2))[:, None] * np.array([1e-4, 2e-4])  # node 2 is the larger
-    tracker.update(t, speed, radial)
+    tracker.update(t, speed, radial, np.ones((t.size, 2)))
     verdict = judge(tracker, t, speed, nominal_acceleration=10.0, capture_fraction=0.1, capture_revolutions=1.0)
     assert verdict.outcome == "incomplete"
     assert list(verdict.passed) == [True, False, False]
@@ -28,7 +28,7 @@ def test_a_spin_held_in_a_band_is_captured_there():
     tracker = PassageTracker(np.array([10.0, 20.0, 30.0]), np.array([True, True, True]), band=0.15)
     t = np.linspace(0.0, 10.0, 1001)
     speed = np.minimum(10.0 * t, 20.5)
-    tracker.update(t, speed, np.full((t.size, 1), 1e-4))
+    tracker.update(t, speed, np.full((t.size, 1), 1e-4), np.ones((t.size, 2)))
     verdict = judge(tracker, t, speed, nominal_acceleration=10.0, capture_fraction=0.1, capture_revolutions=5.0)
     assert verdict.outcome == "captured"
     assert verdict.captured_index == 2 and verdict.captured_speed == 20.5

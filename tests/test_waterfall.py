@@ -107,11 +107,12 @@ def synthetic_run(path: Path, nodes: int = 3) -> tuple[np.ndarray, np.ndarray]:
     response[:, 1] = z
     with atomic_h5(path) as f:
         string_attr(f, "case", 'title = "synthetic"\n')
-        writer = RunWriter(f, np.linspace(0.0, 1.0, nodes), t.size)
+        writer = RunWriter(f, np.linspace(0.0, 1.0, nodes), t.size, n_bearings=2)
         zeros = np.zeros(t.size)
         writer.append(t, {
             "spin/angle": angle, "spin/speed": speed, "response/u": response.real, "response/v": response.imag,
             "response/phi": np.zeros((t.size, nodes)), "response/theta": np.zeros((t.size, nodes)),
+            "bearing/force_x": np.zeros((t.size, 2)), "bearing/force_y": np.zeros((t.size, 2)),
             **{f"energy/{name}": zeros for name in ("kinetic", "potential", "drive_work", "load_work", "dissipated")},
         })
     return t, z
