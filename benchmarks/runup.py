@@ -48,8 +48,11 @@ CONFIGS = [
     ("40 elements", ["shaft.elements=40"], None),
     ("10 s", ["run.duration=10"], None),
     ("60 s", ["run.duration=60"], None),
+    ("held at rest", ["drive.torque=0.05", "drive.load_torque=0.1", "run.duration=0.5"], None),
+    ("run-down, stop", ["drive.torque=0.0", "drive.initial_speed=50.0", "drive.load_torque=0.1", "run.duration=1.2"],
+     None),
 ]
-QUICK = {"3 g (paper)", "3 g, order 2", "6 g", "20 g"}
+QUICK = {"3 g (paper)", "3 g, order 2", "6 g", "20 g", "held at rest", "run-down, stop"}
 
 
 def one(overrides: list[str]) -> dict:
@@ -77,6 +80,7 @@ def one(overrides: list[str]) -> dict:
         "modes": modes,
         "outcome": summary.outcome,
         "final_speed": v.final_speed,
+        "stop_time": v.stop_time,
         "peaks": v.peak_amplitude.tolist(),
         "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
     }

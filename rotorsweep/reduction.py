@@ -29,7 +29,7 @@ from .harmonic import translation_axes, unit_response
 from .model import RotorModel
 
 PAIR_TOLERANCE = 1e-6  # natural frequencies closer than this (relative) are one degenerate pair
-TABLE_POINTS = 401  # speeds of the residual table (linear interpolation)
+TABLE_POINTS = 201  # speeds of the residual table (linear interpolation)
 CHECK_POINTS = 48  # speeds of the completeness check, midway between table speeds
 FREE_BODY = 1e-6  # a lowest natural frequency below this x the highest is a rigid-body mode
 

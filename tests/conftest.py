@@ -20,6 +20,7 @@ from rotorsweep.case import case_from_dict
 from rotorsweep.runup import RunSummary, run_case
 
 ALUMINIUM = {"density": 2700.0, "youngs_modulus": 70e9}  # the paper's Table 2 material
+PAPER_CASE = Path(__file__).resolve().parents[1] / "cases" / "paper_table2.toml"
 
 
 def flexible_rotor(
