@@ -189,30 +189,59 @@ class Unbalance(Located):
     angle: Real = _quantity(0.0, unit="rad")
 
 
-_DRIVE_OPTIONAL = ("torque", "acceleration", "stall_torque", "no_load_speed")
 _DRIVE_TAKES = {
     "torque": ("torque", "acceleration"),
     "speed": ("acceleration",),
     "motor": ("stall_torque", "no_load_speed"),
+    "induction": ("synchronous_speed", "breakdown_torque", "breakdown_slip"),
+    "curve": ("speeds", "torques"),
+    "controlled": ("acceleration", "target_speed", "torque_limit", "speed_bandwidth"),
 }
+"""The kind-specific keys each drive kind takes."""
+_DRIVE_NEEDS = {
+    "motor": ("stall_torque", "no_load_speed"),
+    "induction": ("synchronous_speed", "breakdown_torque", "breakdown_slip"),
+    "curve": ("speeds", "torques"),
+    "controlled": ("acceleration", "target_speed", "torque_limit"),
+}
+"""The kind-specific keys each drive kind needs."""
+_DRIVE_OPTIONAL = tuple(dict.fromkeys(key for keys in _DRIVE_TAKES.values() for key in keys))
+_TORQUE_PRODUCING = ("torque", "motor", "induction", "curve")
+"""The kinds whose torque ``drive.ramp_time`` scales."""
 
 
 class Drive(_Frozen):
-    """What spins the rotor.
+    """What spins the rotor (docs/model.md, sect. 7).
 
     ``torque``: constant drive torque (N m), or a torque given as the initial angular acceleration
-    (rad/s^2) times the rotor's polar moment of inertia; the spin is an unknown.
+    (rad/s^2) times the spin inertia; the spin is an unknown.
     ``speed``: prescribed spin with constant ``acceleration`` (rad/s^2, 0 = constant speed).
     ``motor``: torque falling linearly from ``stall_torque`` at rest to 0 at ``no_load_speed``.
+    ``induction``: the Kloss curve of an induction motor.
+    ``curve``: a tabulated torque-speed curve.
+    ``controlled``: a speed-controlled drive following a ramp within a torque limit.
     """
 
-    kind: Literal["torque", "speed", "motor"] = "torque"
+    kind: Literal["torque", "speed", "motor", "induction", "curve", "controlled"] = "torque"
     torque: Real | None = _quantity(None, unit="N m")
     acceleration: Real | None = _quantity(None, unit="rad/s^2")
     stall_torque: Real | None = _quantity(None, unit="N m", gt=0)
     no_load_speed: Real | None = _quantity(None, unit="rad/s", gt=0)
+    synchronous_speed: Real | None = _quantity(None, unit="rad/s", gt=0)
+    breakdown_torque: Real | None = _quantity(None, unit="N m", gt=0)
+    breakdown_slip: Real | None = _quantity(None, unit="1", gt=0, le=1)
+    speeds: tuple[Real, ...] | None = _quantity(None, unit="rad/s")
+    torques: tuple[Real, ...] | None = _quantity(None, unit="N m")
+    target_speed: Real | None = _quantity(None, unit="rad/s", gt=0)
+    torque_limit: Real | None = _quantity(None, unit="N m", gt=0)
+    speed_bandwidth: Real | None = _quantity(None, unit="rad/s", gt=0)
     initial_speed: Real = _quantity(0.0, unit="rad/s", ge=0)
+    inertia: Real = _quantity(0.0, unit="kg m^2", ge=0)
+    ramp_time: Real = _quantity(0.0, unit="s", ge=0)
+    trip_time: Real | None = _quantity(None, unit="s", gt=0)
     load_torque: Real = _quantity(0.0, unit="N m", ge=0)
+    load_viscous: Real = _quantity(0.0, unit="N m s/rad", ge=0)
+    load_quadratic: Real = _quantity(0.0, unit="N m s^2/rad^2", ge=0)
 
     @model_validator(mode="before")
     @classmethod
@@ -227,15 +256,36 @@ class Drive(_Frozen):
         for key in _DRIVE_OPTIONAL:
             if getattr(self, key) is not None and key not in takes:
                 raise ValueError(
-                    f'drive.{key} is not used with drive.kind = "{self.kind}", which takes {" and ".join(takes)}'
+                    f'drive.{key} is not used with drive.kind = "{self.kind}", which takes {", ".join(takes)}'
                 )
-        if self.torque is not None and self.acceleration is not None:
+        if self.kind == "torque" and self.torque is not None and self.acceleration is not None:
             raise ValueError("give drive.torque (N m) or drive.acceleration (rad/s^2), not both")
-        if self.kind == "motor":
-            missing = [k for k in takes if getattr(self, k) is None]
-            if missing:
-                raise ValueError(f'drive.kind = "motor" needs {" and ".join("drive." + k for k in missing)}')
+        missing = [k for k in _DRIVE_NEEDS.get(self.kind, ()) if getattr(self, k) is None]
+        if missing:
+            raise ValueError(f'drive.kind = "{self.kind}" needs {" and ".join("drive." + k for k in missing)}')
+        if self.ramp_time > 0 and self.kind not in _TORQUE_PRODUCING:
+            raise ValueError(
+                f'drive.ramp_time scales the torque of kinds {", ".join(_TORQUE_PRODUCING)}, not "{self.kind}"'
+                + (" (its ramp is drive.acceleration)" if self.kind == "controlled" else "")
+            )
+        if self.kind == "curve":
+            _check_curve(self.speeds, self.torques)
+        if self.kind == "controlled" and self.acceleration <= 0:
+            raise ValueError(f"drive.acceleration = {self.acceleration!r} rad/s^2 must be > 0 for a controlled drive")
         return self
+
+
+def _check_curve(speeds: tuple[float, ...], torques: tuple[float, ...]) -> None:
+    """Raise ValueError unless ``speeds`` (rad/s) start at 0 and increase strictly, one torque (N m) each."""
+    if len(speeds) < 2:
+        raise ValueError(f"drive.speeds has {len(speeds)} point(s): a torque curve needs at least 2")
+    if len(torques) != len(speeds):
+        raise ValueError(f"drive.torques has {len(torques)} values for {len(speeds)} drive.speeds: give one each")
+    if speeds[0] != 0:
+        raise ValueError(f"drive.speeds must start at 0 rad/s, not {speeds[0]!r}")
+    steps = [b - a for a, b in zip(speeds, speeds[1:])]
+    if min(steps) <= 0:
+        raise ValueError(f"drive.speeds must be strictly increasing (rad/s): {list(speeds)!r}")
 
 
 class Model(_Frozen):
@@ -388,9 +438,11 @@ def _expected(path: str, info: FieldInfo, item: bool) -> str:
         return ", ".join(choices[:-1]) + " or " + choices[-1]
     if kind is str:
         return "a string"
+    unit = (info.json_schema_extra or {}).get("unit", "1")
+    if get_origin(kind) is tuple:
+        return f"a finite number ({unit})" if item else f"an array of finite numbers ({unit})"
     bounds = [f"{op} {getattr(m, name)!r}" for m in info.metadata for name, op in _BOUNDS if hasattr(m, name)]
     text = " ".join(["an integer" if kind is int else "a finite number", " and ".join(bounds)]).strip()
-    unit = (info.json_schema_extra or {}).get("unit", "1")
     return text if unit == "1" else f"{text} ({unit})"
 
 

@@ -42,7 +42,7 @@ class RotorDynamics:
     polar: np.ndarray  # (p,) J_p weights (kg m^2)
     polar_minus_transverse: np.ndarray  # (p,) J_p - J_t (kg m^2)
     axial: np.ndarray  # (p,) EA weights (N m)
-    mass_constant: np.ndarray  # (r + 1, r + 1): M0 and J_P of shaft and disks
+    mass_constant: np.ndarray  # (r + 1, r + 1): M0, and J_P of shaft, disks and the drive
     stiffness: np.ndarray  # (r, r) symmetric part of K
     circulatory: np.ndarray  # (r, r) skew part of K (cross-coupled bearing stiffness)
     damping: np.ndarray  # (r, r)
@@ -155,7 +155,7 @@ def reduce(model: RotorModel, basis: np.ndarray) -> RotorDynamics:
 
     mass_constant = np.zeros((r + 1, r + 1))
     mass_constant[:r, :r] = project(model.mass)
-    mass_constant[r, r] = p.polar.sum()
+    mass_constant[r, r] = p.polar.sum() + model.drive_inertia
     stiffness, circulatory, damping = project(0.5 * (k + k.T)), project(0.5 * (k - k.T)), project(model.damping)
     linear = np.zeros((r + 1, 2 * r + 2))
     linear[:r, :r] = stiffness + circulatory

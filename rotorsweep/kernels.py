@@ -212,7 +212,7 @@ def equations_of_motion(
     if unbalance_mass.size:
         add_unbalances(m, f, q, qd, unbalance_map, unbalance_mass, unbalance_eccentricity, unbalance_angle)
 
-    out = np.empty(y.size)
+    out = np.zeros(y.size)  # entries past the work integrals belong to the drive's states
     if not (np.all(np.isfinite(m)) and np.all(np.isfinite(f))):
         out[:] = np.nan  # an overflowing trial step: solve_ivp rejects it and shrinks the step
         return out

@@ -88,6 +88,7 @@ class RotorModel:
     damping: np.ndarray
     spin_coupling: np.ndarray
     order: int
+    drive_inertia: float = 0.0  # kg m^2: motor rotor and coupling, rigidly coupled to the spin
 
     @property
     def n_dofs(self) -> int:
@@ -103,6 +104,11 @@ class RotorModel:
         """Polar moment of inertia of shaft, disks and unbalance masses about the bearing axis (kg m^2)."""
         u = self.unbalances
         return float(self.points.polar.sum() + np.sum(u.mass * u.eccentricity**2))
+
+    @property
+    def spin_inertia(self) -> float:
+        """Everything the drive turns: ``polar_inertia`` plus the drive's own inertia (kg m^2)."""
+        return self.polar_inertia + self.drive_inertia
 
     def linear_mass(self) -> np.ndarray:
         """Mass matrix of the linear model: shaft and disks plus the unbalance masses as point masses."""
@@ -201,4 +207,5 @@ def build_model(case: Case) -> RotorModel:
         damping=c_bearing,
         spin_coupling=_gram(p.phi, p.polar, p.theta),
         order=case.model.order,
+        drive_inertia=case.drive.inertia,
     )

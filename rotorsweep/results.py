@@ -16,6 +16,9 @@ import numpy as np
 from .h5io import dataset, read_string_attr, string_attr
 from .verdict import Verdict
 
+SPIN_UNITS = {"angle": "rad", "speed": "rad/s", "drive_torque": "N m", "load_torque": "N m"}
+CONTROLLER_UNITS = {"commanded_torque": "N m", "torque_limited": "1"}
+SERIES_DTYPE = {"torque_limited": np.int8}
 RESPONSE_UNITS = {"u": "m", "v": "m", "phi": "rad", "theta": "rad"}
 BEARING_UNITS = {"force_x": "N", "force_y": "N"}
 ENERGY_UNITS = {name: "J" for name in ("kinetic", "potential", "drive_work", "load_work", "dissipated")}
@@ -24,7 +27,9 @@ ENERGY_UNITS = {name: "J" for name in ("kinetic", "potential", "drive_work", "lo
 class RunWriter:
     """Streams the samples of one run into an open HDF5 file."""
 
-    def __init__(self, f: h5py.File, node_z: np.ndarray, chunk_samples: int, n_bearings: int):
+    def __init__(self, f: h5py.File, node_z: np.ndarray, chunk_samples: int, n_bearings: int,
+                 controlled: bool = False):
+        """``controlled``: the drive is a speed controller, whose commanded torque and limit are recorded too."""
         self.f = f
         n_nodes = node_z.size
         rows = max(1, min(chunk_samples, 4096))
@@ -37,8 +42,9 @@ class RunWriter:
         dataset(f, "bearing_number", np.arange(1, n_bearings + 1, dtype=np.int32), "1", ("bearing_number",))
         f["bearing_number"].attrs["long_name"] = "bearing number (1-based, in the order of the case's [[bearing]])"
         self.series: dict[str, h5py.Dataset] = {}
+        spin = SPIN_UNITS | (CONTROLLER_UNITS if controlled else {})
         for group, names, shape, dims in (
-            ("spin", {"angle": "rad", "speed": "rad/s"}, (0,), ("time",)),
+            ("spin", spin, (0,), ("time",)),
             ("response", RESPONSE_UNITS, (0, n_nodes), ("time", "node")),
             ("bearing", BEARING_UNITS, (0, n_bearings), ("time", "bearing_number")),
             ("energy", ENERGY_UNITS, (0,), ("time",)),
@@ -46,7 +52,8 @@ class RunWriter:
             g = f.create_group(group)
             for name, units in names.items():
                 ds = dataset(
-                    g, name, np.empty(shape), units, maxshape=(None,) + shape[1:], chunks=(rows,) + shape[1:]
+                    g, name, np.empty(shape, dtype=SERIES_DTYPE.get(name, float)), units, maxshape=(None,) + shape[1:],
+                    chunks=(rows,) + shape[1:],
                 )
                 for axis, dim in enumerate(dims):
                     ds.dims[axis].attach_scale(f[dim])
@@ -80,10 +87,11 @@ class RunWriter:
 
     def write_verdict(self, verdict: Verdict, thresholds: dict[str, float]) -> None:
         g = self.f.create_group("verdict")
-        dataset(g, "critical", verdict.index.astype(np.int32), "1", ("critical",))
-        g["critical"].attrs["long_name"] = "number of the critical speed among the forward ones (1 = lowest)"
+        dataset(g, "passage", np.arange(1, verdict.index.size + 1, dtype=np.int32), "1", ("passage",))
+        g["passage"].attrs["long_name"] = "number of the judged passage (a critical speed met in one direction)"
         for name, data, units in (
             ("index", verdict.index.astype(np.int32), "1"),
+            ("direction", verdict.direction.astype(np.int8), "1"),
             ("critical_speed", verdict.criticals, "rad/s"),
             ("passed", verdict.passed.astype(np.int8), "1"),
             ("passage_time", verdict.passage_time, "s"),
@@ -94,7 +102,7 @@ class RunWriter:
             ("peak_bearing_load", verdict.peak_bearing_load, "N"),
             ("peak_bearing", verdict.peak_bearing.astype(np.int32), "1"),
         ):
-            dataset(g, name, np.asarray(data), units, ("critical",))
+            dataset(g, name, np.asarray(data), units, ("passage",))
         string_attr(g, "outcome", verdict.outcome)
         g.attrs["final_speed"] = verdict.final_speed
         g.attrs["captured_index"] = verdict.captured_index or 0
@@ -135,6 +143,7 @@ def read_run(path: str | Path) -> RunFile:
             verdict = Verdict(
                 outcome=read_string_attr(g, "outcome"),
                 index=g["index"][()],
+                direction=g["direction"][()],
                 criticals=g["critical_speed"][()],
                 passed=g["passed"][()].astype(bool),
                 passage_time=g["passage_time"][()],

@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from .case import Case, case_hash, case_to_toml
-from .drive import drive_from_case, load_from_case
+from .drive import DriveLaw, SpinLoad, drive_from_case, load_from_case
 from .dynamics import RotorDynamics, reduce
 from .errors import SolverError
 from .h5io import atomic_h5, string_attr
@@ -32,11 +32,12 @@ from .model import Bearings, RotorModel, build_model
 from .reduction import ResidualResponse, complete_basis, modal_basis
 from .results import RunWriter
 from .transient import Chunk, RunupProblem, integrate
-from .verdict import PassageTracker, Verdict, judge
+from .verdict import PassageTracker, Verdict, judge, passages_within_reach
 
 CRITICAL_BASIS_RATIO = 5.0  # critical speeds of a run are found on the modes below this x the search speed
 CRITICAL_BASIS_MODES = 24  # ... and on this many modes at least
 RESIDUAL_RANGE = 1.05  # the residual table reaches this x the top nominal speed
+NOMINAL_SAMPLES = 2000  # samples of the rigid rotor's speed over the run (reach and phases)
 Progress = Callable[[float, float, int], None]  # (simulated time s, spin speed rad/s, criticals passed)
 
 
@@ -134,7 +135,7 @@ class Sampler:
             x, xd = x + dx, xd + dxd
         kinetic, potential = dyn.energies(q, qd)
         force = self.bearings.forces(x, xd)
-        return {
+        return self.problem.sample_torques(chunk.t, chunk.y, chunk.motion) | {
             "spin/angle": q[-1],
             "spin/speed": qd[-1],
             "response/u": x[U::DOFS_PER_NODE].T,
@@ -151,6 +152,17 @@ class Sampler:
         }
 
 
+def nominal_speed(model: RotorModel, law: DriveLaw, load: SpinLoad, trip_time: float | None,
+                  duration: float) -> tuple[np.ndarray, np.ndarray]:
+    """Times (s) and spin speeds (rad/s) of the rigid rotor (no vibration) under the same drive and load.
+
+    The same problem as the run-up on no lateral coordinates: stick, trip and controller included.
+    """
+    rigid = RunupProblem(reduce(model, np.zeros((model.n_dofs, 0))), law, load, trip_time)
+    chunks = list(integrate(rigid, duration, NOMINAL_SAMPLES / duration, duration, 1e-9, 1e-9, "DOP853"))
+    return np.concatenate([c.t for c in chunks]), np.concatenate([c.y[rigid.speed_index] for c in chunks])
+
+
 def run_case(case: Case, output: str | Path, progress: Progress | None = None) -> RunSummary:
     """Run the case's run-up and write ``output``; the file always exists afterwards.
 
@@ -159,10 +171,10 @@ def run_case(case: Case, output: str | Path, progress: Progress | None = None) -
     """
     started = time.perf_counter()
     model = build_model(case)
-    law = drive_from_case(case, model.polar_inertia)
+    law = drive_from_case(case, model.spin_inertia)
     load = load_from_case(case)
-    duration = case.run.duration
-    nominal = law.nominal_speed(np.linspace(0.0, duration, 201), model.polar_inertia, load.coulomb)
+    duration, trip = case.run.duration, case.drive.trip_time
+    times, nominal = nominal_speed(model, law, load, trip, duration)
     top = float(nominal.max())
     low = float(nominal.min())
     search = 1.25 * top * (1 + case.verdict.band) + 1.0
@@ -170,15 +182,16 @@ def run_case(case: Case, output: str | Path, progress: Progress | None = None) -
     # independent of the mesh size (the full first-order eigenproblem costs 14 s at 40 elements)
     basis = modal_basis(model, CRITICAL_BASIS_RATIO * search, min_modes=CRITICAL_BASIS_MODES)
     found = critical_speeds(model, max_speed=search, basis=basis)
-    reach = (found.forward >= low) & (found.forward <= top)
+    phases = (trip,) if trip is not None and trip < duration else ()
+    passages = passages_within_reach(found.forward, times, nominal, phases)
 
     formulation = choose_formulation(case, model, (low, top), basis)
     dyn = formulation.dynamics
-    problem = RunupProblem(dyn, law, load)
+    problem = RunupProblem(dyn, law, load, trip)
     problem.warm_up()
     basis_scale = float(np.max(np.abs(dyn.basis)))
     atol = problem.absolute_tolerance(case.run.atol, basis_scale, formulation.cutoff or top or 1.0)
-    tracker = PassageTracker(found.forward, reach, case.verdict.band)
+    tracker = PassageTracker(found.forward, passages, case.verdict.band)
     sampler = Sampler(problem, formulation.residual, model.bearings)
     chunk_samples = max(1, int(round(case.run.chunk * case.run.output_rate)))
 
@@ -194,7 +207,7 @@ def run_case(case: Case, output: str | Path, progress: Progress | None = None) -
         f.attrs["modal_cutoff"] = formulation.cutoff if formulation.cutoff is not None else np.nan
         f.attrs["completeness"] = formulation.completeness
         f.attrs["units"] = "modal_cutoff: rad/s; completeness: 1; wall_time: s"
-        writer = RunWriter(f, model.mesh.z, chunk_samples, model.bearings.node.size)
+        writer = RunWriter(f, model.mesh.z, chunk_samples, model.bearings.node.size, controlled=law.states > 0)
         writer.write_criticals(found.forward, found.backward)
         try:
             for chunk in integrate(
@@ -209,7 +222,7 @@ def run_case(case: Case, output: str | Path, progress: Progress | None = None) -
                 for key in stats:
                     stats[key] += getattr(chunk, key)
                 if progress is not None:
-                    progress(float(chunk.t[-1]), float(values["spin/speed"][-1]), int((tracker.passed() & reach).sum()))
+                    progress(float(chunk.t[-1]), float(values["spin/speed"][-1]), int(tracker.passed().sum()))
         except SolverError as exc:
             outcome, message = "failed", str(exc)
         except KeyboardInterrupt:
@@ -219,7 +232,8 @@ def run_case(case: Case, output: str | Path, progress: Progress | None = None) -
             final_speed = float(f["spin/speed"][n - 1])
             start = max(0, n - _tail_samples(final_speed, case))
             t_tail, speed_tail = f["time"][start:n], f["spin/speed"][start:n]
-            nominal_rate = _nominal_acceleration(law, load, final_speed, float(t_tail[-1]), model)
+            nominal_rate = 0.0 if problem.prescribed(float(t_tail[-1])) else float(
+                f["spin/drive_torque"][n - 1] - f["spin/load_torque"][n - 1]) / model.spin_inertia
             verdict = judge(
                 tracker, t_tail, speed_tail, nominal_rate, case.verdict.capture_fraction,
                 case.verdict.capture_revolutions, held_since,
@@ -245,10 +259,3 @@ def _tail_samples(final_speed: float, case: Case) -> int:
         return 3
     window = case.verdict.capture_revolutions * 2 * np.pi / abs(final_speed)
     return int(min(2 * window * case.run.output_rate + 3, 1e9))
-
-
-def _nominal_acceleration(law, load, speed: float, t: float, model: RotorModel) -> float:
-    """Spin acceleration (rad/s^2) of the rigid rotor at ``speed``: zero for a prescribed speed."""
-    if law.prescribed:
-        return 0.0
-    return (law.torque(t, speed) - load.torque(speed, -1 if speed < 0 else 1)) / model.polar_inertia

@@ -1,17 +1,18 @@
 """Time integration of the run-up with ``scipy.integrate.solve_ivp``, streamed in chunks.
 
-State ``y = (eta, psi, eta_d, psi_d, W_drive, W_load, W_diss)``: the coordinates of
-``dynamics.RotorDynamics``, their rates, and three work integrals (J) integrated with the
-motion so that the energy ledger is as accurate as the solution itself.  Integration
-proceeds chunk by chunk (``run.chunk`` seconds); each chunk's samples at ``run.output_rate``
-are yielded, so memory does not grow with the duration.
+State ``y = (eta, psi, eta_d, psi_d, W_drive, W_load, W_diss, drive states)``: the coordinates of
+``dynamics.RotorDynamics``, their rates, three work integrals (J) integrated with the motion so
+that the energy ledger is as accurate as the solution itself, and the drive's own states (the
+integral of a speed controller).  Integration proceeds chunk by chunk (``run.chunk`` seconds);
+each chunk's samples at ``run.output_rate`` are yielded, so memory does not grow with the duration.
 
-A Coulomb load torque ``T_c`` makes the spin *stick* (docs/model.md, sect. 5).  The spin is then
-in one of three motions: moving forward, moving backward (the load is ``+-T_c``, constant), or
-held at rest (``psi_dd = 0`` is prescribed, and the load is the torque that holds it).  Events
-of ``solve_ivp`` switch between them exactly: a moving spin whose speed reaches zero sticks if
-the holding torque is at most ``T_c`` and otherwise turns; a held spin is released when the
-holding torque it would need exceeds ``T_c``.
+A Coulomb load torque ``T_c`` makes the spin *stick* (docs/model.md, sect. 7).  The spin is then
+in one of three motions: moving forward, moving backward (the load is ``+-T_c`` plus its speed
+terms), or held at rest (``psi_dd = 0`` is prescribed, and the load is the torque that holds it).
+Events of ``solve_ivp`` switch between them exactly: a moving spin whose speed reaches zero sticks
+if the holding torque is at most ``T_c`` and otherwise turns; a held spin is released when the
+holding torque it would need exceeds ``T_c``.  At ``trip_time`` the drive switches off for good:
+the integration is split there, and the spin coasts (free, no drive torque) from then on.
 """
 
 from __future__ import annotations
@@ -36,28 +37,36 @@ MAX_SWITCHES = 1000
 
 
 class RunupProblem:
-    """Right-hand sides of the first-order system for one rotor, drive law and load.
+    """Right-hand sides of the first-order system for one rotor, drive law, load and trip time.
 
-    ``rhs(motion)(t, y)`` evaluates the compiled kernel (``kernels.equations_of_motion``); with
-    ``compiled=False`` it is ``reference_rhs``, from the numpy ``RotorDynamics.mass_and_forces``.
+    ``rhs(motion, tripped)(t, y)`` evaluates the compiled kernel (``kernels.equations_of_motion``);
+    with ``compiled=False`` the numpy statement of the same equations (``RotorDynamics.mass_and_forces``).
     """
 
-    def __init__(self, dynamics: RotorDynamics, drive: DriveLaw, load: SpinLoad = SpinLoad(), compiled: bool = True):
+    def __init__(
+        self,
+        dynamics: RotorDynamics,
+        drive: DriveLaw,
+        load: SpinLoad = SpinLoad(),
+        trip_time: float | None = None,
+        compiled: bool = True,
+    ):
         self.dynamics = dynamics
         self.drive = drive
         self.load = load
+        self.trip_time = math.inf if trip_time is None else float(trip_time)
         self.compiled = compiled
         self.speed_index = 2 * dynamics.size + 1  # psi_d in y, and psi_dd in y_d
         self._operators = dynamics.kernel_arguments()
 
     @property
     def size(self) -> int:
-        return 2 * self.dynamics.size + 5
+        return 2 * self.dynamics.size + 5 + self.drive.states
 
     def split(self, y: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``q, q_d`` and the work integrals of a state (or of states in columns)."""
         n = self.dynamics.size + 1
-        return y[:n], y[n : 2 * n], y[2 * n :]
+        return y[:n], y[n : 2 * n], y[2 * n : 2 * n + 3]
 
     def initial_state(self) -> np.ndarray:
         y = np.zeros(self.size)
@@ -71,55 +80,71 @@ class RunupProblem:
         integration loop is the only place it can land.
         """
         y = self.initial_state()
-        self.rhs(1)(0.0, y)
+        self.rhs(1, False)(0.0, y)
         q, qd, _ = self.split(y[:, None])
         self.dynamics.energies(q, qd)
+
+    def tripped(self, t: float) -> bool:
+        return t >= self.trip_time
+
+    def prescribed(self, t: float) -> bool:
+        """Whether the drive prescribes the spin at ``t`` (a prescribed law before its trip)."""
+        return self.drive.prescribed and not self.tripped(t)
+
+    def drive_torque(self, t: float, y: np.ndarray) -> float:
+        """The torque (N m) a free-spin drive applies in the state ``y`` at ``t`` (0 once tripped)."""
+        if self.tripped(t):
+            return 0.0
+        if self.drive.states:
+            return self.drive.command(t, y[self.speed_index], y[-1])[0]
+        return self.drive.torque(t, y[self.speed_index])
 
     # --- motions of the spin ------------------------------------------------------------------
 
     def initial_motion(self, t: float, y: np.ndarray) -> int:
         """+1 or -1 (moving that way) or ``HELD`` for the state ``y`` at ``t``."""
         speed = y[self.speed_index]
-        if speed != 0.0 or self.drive.prescribed or not self.load.sticks:
+        if speed != 0.0 or self.prescribed(t) or not self.load.sticks:
             return -1 if speed < 0.0 else 1
         return self._motion_from_rest(t, y)
 
     def _motion_from_rest(self, t: float, y: np.ndarray) -> int:
-        holding = self.holding_torque(t, y)
+        holding = self.torque_for(t, y, 0.0)
         if abs(holding) <= self.load.coulomb:
             return HELD
         return 1 if holding > 0 else -1
 
-    def holding_torque(self, t: float, y: np.ndarray) -> float:
-        """Load torque (N m) that would keep the spin at rest in the state ``y`` at ``t``.
+    def torque_for(self, t: float, y: np.ndarray, acceleration: float, drive: float | None = None) -> float:
+        """Load torque (N m, against the spin) that, with the torque ``drive``, gives the spin ``acceleration``.
 
-        The spin acceleration is affine in the net torque, ``psi_dd(T) = a0 + T a1``; two free
-        evaluations at net torques ``T_d`` and ``T_d - 1`` give ``a1``, and the holding load is
-        ``psi_dd(T_d) / a1``.
+        The spin acceleration of the free system is affine in the net torque, ``psi_dd(T) = a0 + T a1``;
+        two evaluations give ``a1``.  With ``acceleration = 0`` and the drive's own torque this is the
+        holding load of a spin at rest; with ``drive = -T_load`` it is minus the drive torque that a
+        prescribed speed takes.
         """
         kernel, i = self._kernel, self.speed_index
-        drive = self.drive.torque(t, 0.0)
+        drive = self.drive_torque(t, y) if drive is None else drive
         free = kernel(y, drive, math.nan, 0.0, *self._operators)[i]
         unit = free - kernel(y, drive - 1.0, math.nan, 0.0, *self._operators)[i]
-        return free / unit
+        return (free - acceleration) / unit
 
     def after_event(self, motion: int, t: float, y: np.ndarray) -> tuple[int, np.ndarray]:
         """The motion after an event of ``motion`` at ``t``, and the state to continue from."""
         if motion == HELD:
-            return (1 if self.holding_torque(t, y) > 0 else -1), y
+            return (1 if self.torque_for(t, y, 0.0) > 0 else -1), y
         y = y.copy()
         y[self.speed_index] = 0.0
         return self._motion_from_rest(t, y), y
 
-    def events(self, motion: int) -> list[Callable[[float, np.ndarray], float]]:
+    def events(self, motion: int, tripped: bool) -> list[Callable[[float, np.ndarray], float]]:
         """The terminal events of ``motion``: the speed reaching zero, or the release of a held spin."""
-        if self.drive.prescribed or not self.load.sticks:
+        if (self.drive.prescribed and not tripped) or not self.load.sticks:
             return []
         if motion == HELD:
             coulomb = self.load.coulomb
 
             def released(t: float, y: np.ndarray) -> float:
-                return coulomb - abs(self.holding_torque(t, y))
+                return coulomb - abs(self.torque_for(t, y, 0.0))
 
             released.terminal, released.direction = True, -1
             return [released]
@@ -137,23 +162,55 @@ class RunupProblem:
     def _kernel(self) -> Callable:
         return equations_of_motion if self.compiled else self._reference_kernel
 
-    def rhs(self, motion: int) -> Callable[[float, np.ndarray], np.ndarray]:
-        """``rhs(t, y) = y_d``: rates, accelerations, and drive, load and dissipated power (W).
+    def rhs(self, motion: int, tripped: bool) -> Callable[[float, np.ndarray], np.ndarray]:
+        """``rhs(t, y) = y_d``: rates, accelerations, drive, load and dissipated power (W), drive states.
 
         The kernel with this problem's operators, drive law and load bound once: solve_ivp calls
         it some 10^5 times per run, and each attribute lookup here would cost on each call.
         """
-        kernel, operators, speed = self._kernel, self._operators, self.speed_index
+        kernel, operators, speed, free = self._kernel, self._operators, self.speed_index, math.nan
+        if motion == HELD and self.drive.states and not tripped:
+            return self._held_controlled_rhs()
         if motion == HELD:
             return lambda t, y: kernel(y, 0.0, 0.0, 0.0, *operators)
+        constant, load = self.load.constant(motion), self.load.torque
+        if tripped:
+            if constant is not None:
+                return lambda t, y: kernel(y, 0.0, free, constant, *operators)
+            return lambda t, y: kernel(y, 0.0, free, load(y[speed], motion), *operators)
         if self.drive.prescribed:
-            acceleration, load = self.drive.acceleration, self.load.torque
+            acceleration = self.drive.acceleration
             return lambda t, y: kernel(y, 0.0, acceleration(t), load(y[speed], -1 if y[speed] < 0 else 1), *operators)
-        torque, free, constant = self.drive.torque, math.nan, self.load.constant(motion)
+        if self.drive.states:
+            return self._controlled_rhs(motion)
+        torque = self.drive.torque
         if constant is not None:
             return lambda t, y: kernel(y, torque(t, y[speed]), free, constant, *operators)
-        load = self.load.torque
         return lambda t, y: kernel(y, torque(t, y[speed]), free, load(y[speed], motion), *operators)
+
+    def _controlled_rhs(self, motion: int) -> Callable[[float, np.ndarray], np.ndarray]:
+        kernel, operators, speed, command, load = (
+            self._kernel, self._operators, self.speed_index, self.drive.command, self.load.torque
+        )
+
+        def rhs(t: float, y: np.ndarray) -> np.ndarray:
+            torque, rate, _ = command(t, y[speed], y[-1])
+            out = kernel(y, torque, math.nan, load(y[speed], motion), *operators)
+            out[-1] = rate
+            return out
+
+        return rhs
+
+    def _held_controlled_rhs(self) -> Callable[[float, np.ndarray], np.ndarray]:
+        """A held spin whose controller goes on integrating its speed error."""
+        kernel, operators, command = self._kernel, self._operators, self.drive.command
+
+        def rhs(t: float, y: np.ndarray) -> np.ndarray:
+            out = kernel(y, 0.0, 0.0, 0.0, *operators)
+            out[-1] = command(t, 0.0, y[-1])[1]
+            return out
+
+        return rhs
 
     def _reference_kernel(self, y, drive_torque, prescribed_acceleration, load, *operators) -> np.ndarray:
         """The kernel's contract from the numpy statement of the equations (slow, readable)."""
@@ -168,7 +225,7 @@ class RunupProblem:
             qdd = np.append(etadd, prescribed_acceleration)
             torque = float(m[-1] @ qdd - f[-1] + load)
         dissipated = float(self.dynamics.dissipation_power(q, qd))
-        return np.concatenate((qd, qdd, (torque * qd[-1], load * qd[-1], dissipated)))
+        return np.concatenate((qd, qdd, (torque * qd[-1], load * qd[-1], dissipated), np.zeros(y.size - 2 * q.size - 3)))
 
     def absolute_tolerance(self, atol: float, basis_scale: float, frequency: float) -> np.ndarray:
         """Per-component ``atol``: ``atol`` (m) on displacements, scaled to modal coordinates and rates."""
@@ -181,22 +238,51 @@ class RunupProblem:
         tol[2 * r + 2 :] = 1e-9
         return tol
 
+    # --- what the samples report ---------------------------------------------------------------
+
+    def sample_torques(self, t: np.ndarray, y: np.ndarray, motion: np.ndarray) -> dict[str, np.ndarray]:
+        """Drive and load torque (N m) at each sample (states in columns), and for a controlled drive
+        the commanded torque (N m) and whether the limit is active (1) or not (0)."""
+        speed = y[self.speed_index]
+        load = self.load.coulomb * motion + (self.load.viscous + self.load.quadratic * np.abs(speed)) * speed
+        for k in np.flatnonzero(motion == HELD):
+            load[k] = self.torque_for(float(t[k]), y[:, k], 0.0)
+        drive = np.zeros(t.size)
+        active = np.flatnonzero(t < self.trip_time)
+        series = {"spin/drive_torque": drive, "spin/load_torque": load}
+        if self.drive.prescribed:
+            for k in active:
+                drive[k] = -self.torque_for(float(t[k]), y[:, k], self.drive.acceleration(float(t[k])), drive=-load[k])
+        elif self.drive.states:
+            commanded, limited = np.zeros(t.size), np.zeros(t.size, dtype=np.int8)
+            for k in active:
+                drive[k], _, commanded[k] = self.drive.command(float(t[k]), speed[k], y[-1, k])
+                limited[k] = drive[k] != commanded[k]
+            series.update({"spin/commanded_torque": commanded, "spin/torque_limited": limited})
+        else:
+            drive[active] = [self.drive.torque(float(t[k]), speed[k]) for k in active]
+        return series
+
 
 @dataclass(frozen=True)
 class Chunk:
     """Samples ``t`` (s) and states ``y`` (state, sample) of one integration chunk, plus solver counts.
 
-    ``held`` tells whether the spin is held at rest at the chunk's end, and since when (``held_since``, s;
-    NaN when it is not held).
+    ``motion`` is the spin's motion at each sample (+1, -1 or ``HELD``); ``held_since`` (s) is when
+    the spin came to rest if it is held at the chunk's end, NaN otherwise.
     """
 
     t: np.ndarray
     y: np.ndarray
+    motion: np.ndarray
     nfev: int
     njev: int
     nlu: int
-    held: bool = False
     held_since: float = math.nan
+
+    @property
+    def held(self) -> bool:
+        return self.motion[-1] == HELD
 
 
 def integrate(
@@ -219,38 +305,44 @@ def integrate(
     held_since = 0.0 if motion == HELD else math.nan
     last = int(np.floor(duration * output_rate + 1e-9))  # index of the last sample
     per_chunk = max(1, int(round(chunk * output_rate)))
-    yield Chunk(np.zeros(1), y[:, None], 0, 0, 0, motion == HELD, held_since)
+    yield Chunk(np.zeros(1), y[:, None], np.array([motion], dtype=np.int8), 0, 0, 0, held_since)
     start = 0
     while start < last:
         stop = min(start + per_chunk, last)
         t_eval = np.arange(start + 1, stop + 1) / output_rate
         t0, t1 = start / output_rate, stop / output_rate
-        times, states, counts = [], [], np.zeros(3, dtype=int)
+        times, states, motions, counts = [], [], [], np.zeros(3, dtype=int)
         for _ in range(MAX_SWITCHES):
-            sol = _solve(problem, motion, t0, t1, y, t_eval[t_eval > t0], rtol, atol, method)
+            tripped = problem.tripped(t0)
+            end = t1 if tripped or problem.trip_time >= t1 else problem.trip_time
+            sol = _solve(problem, motion, tripped, t0, end, y, t_eval[(t_eval > t0) & (t_eval <= end)], rtol, atol,
+                         method)
             times.append(sol.t)
             states.append(sol.y)
+            motions.append(np.full(sol.t.size, motion, dtype=np.int8))
             counts += (sol.nfev, sol.njev, sol.nlu)
-            if sol.status != 1:
-                y = sol.y[:, -1]
-                break
-            t0 = float(next(te[0] for te in sol.t_events if te.size))
-            motion, y = problem.after_event(motion, t0, next(ye[0] for ye in sol.y_events if ye.size))
-            held_since = t0 if motion == HELD else math.nan
+            if sol.status == 1:
+                t0 = float(next(te[0] for te in sol.t_events if te.size))
+                motion, y = problem.after_event(motion, t0, next(ye[0] for ye in sol.y_events if ye.size))
+                held_since = t0 if motion == HELD else math.nan
+            else:
+                t0, y = end, sol.y[:, -1]
+                if end == problem.trip_time:  # the drive switches off: a prescribed spin is free from here
+                    motion = problem.initial_motion(t0, y)
             if t0 >= t1:
                 break
         else:
             raise SolverError(f"the spin switched between stick and slip {MAX_SWITCHES} times before t = {t1:.6g} s")
-        yield Chunk(np.concatenate(times), np.hstack(states), *counts.tolist(), motion == HELD, held_since)
+        yield Chunk(np.concatenate(times), np.hstack(states), np.concatenate(motions), *counts.tolist(), held_since)
         start = stop
 
 
-def _solve(problem, motion, t0, t1, y, t_eval, rtol, atol, method):
+def _solve(problem, motion, tripped, t0, t1, y, t_eval, rtol, atol, method):
     """One ``solve_ivp`` call of ``motion`` from ``t0`` to ``t1``, or to its first event."""
     try:
         with np.errstate(over="ignore", invalid="ignore"):  # rejected trial steps may overflow
-            sol = solve_ivp(problem.rhs(motion), (t0, t1), y, method=method, t_eval=t_eval, rtol=rtol, atol=atol,
-                            events=problem.events(motion) or None)
+            sol = solve_ivp(problem.rhs(motion, tripped), (t0, t1), y, method=method, t_eval=t_eval, rtol=rtol,
+                            atol=atol, events=problem.events(motion, tripped) or None)
     except (np.linalg.LinAlgError, ValueError, FloatingPointError) as exc:
         raise SolverError(f"the solver failed near t = {t0:.6g} s: {exc}") from exc
     if sol.status == -1 or not np.all(np.isfinite(sol.y)):

@@ -2,23 +2,26 @@
 
 Definitions (thresholds are the case's ``[verdict]`` keys, see docs/results.md):
 
-* A critical speed ``w_k`` is *within reach* when the nominal spin speed (the rigid rotor
-  without vibration under the same drive and load) sweeps over it during the run.
-* The run *passed* ``w_k`` when its spin speed covered the whole resonance band
-  ``[w_k (1 - band), w_k (1 + band)]``; the passage time is the first crossing of ``w_k``.
+* A *passage* is a critical speed ``w_k`` within reach in one phase of the drive: the nominal
+  spin speed (the rigid rotor without vibration under the same drive and load) sweeps over it
+  in that phase.  The phases are the drive's life before and after ``drive.trip_time``; each goes
+  up or down, so a run-up with a trip meets its criticals going up and again going down.
+* The run *passed* a passage when its spin speed covered the whole resonance band
+  ``[w_k (1 - band), w_k (1 + band)]`` within the phase; the passage time is the first crossing of
+  ``w_k`` in the phase's direction.
 * The spin speed axis is split at the geometric means of neighbouring critical speeds;
-  the *peak* of critical ``k`` is the largest radial amplitude ``sqrt(u^2 + v^2)`` over all
-  nodes while the speed was in ``k``'s part.
+  the *peak* of a passage is the largest radial amplitude ``sqrt(u^2 + v^2)`` over all
+  nodes while the speed was in ``k``'s part during the phase.
 * The run was *captured* at ``w_k`` when, over the last ``capture_revolutions`` revolutions,
   the mean spin acceleration (least-squares slope) is below ``capture_fraction`` times the
-  nominal acceleration at the final speed, with the final speed inside ``w_k``'s band.
+  nominal acceleration at the final speed, with the final speed inside the band of a passage of
+  the last phase not passed.
   Hardening (``model.order = 4``) can hold the spin slightly above ``w_k``; the band allows it.
 * The *peak bearing load* of critical ``k`` is the largest bearing force magnitude
   ``sqrt(F_x^2 + F_y^2)`` over all bearings in the same part of the speed axis.
 * The run *stopped* when the spin is held at rest by the Coulomb load at the end (it came to
   rest and stayed, or never started).
-* Outcome: ``stopped``; else ``captured``; else ``passed`` if every critical within reach was
-  passed; else ``incomplete`` (the duration ended before the spin got through).
+* Outcome: ``stopped``; else ``captured``; else ``passed`` if every passage was passed; else ``incomplete`` (the duration ended before the spin got through).
 """
 
 from __future__ import annotations
@@ -28,16 +31,45 @@ from dataclasses import dataclass, field
 import numpy as np
 
 
+@dataclass(frozen=True)
+class Passage:
+    """A passage the verdict judges: forward critical ``critical`` (0-based) met going ``direction``
+    (+1 up, -1 down) while ``start <= t < stop`` (s), i.e. within one phase of the drive."""
+
+    critical: int
+    direction: int
+    start: float
+    stop: float
+
+
+def passages_within_reach(
+    criticals: np.ndarray, times: np.ndarray, nominal: np.ndarray, phase_starts: tuple[float, ...] = ()
+) -> list[Passage]:
+    """The passages within reach: per phase of the drive (split at ``phase_starts``, s), every critical
+    speed (rad/s) that the nominal speed (rad/s at ``times``, s) sweeps over, in that phase's direction."""
+    edges = [0.0, *sorted(phase_starts), np.inf]
+    found = []
+    for start, stop in zip(edges[:-1], edges[1:]):
+        inside = (times >= start) & (times <= stop)
+        if np.count_nonzero(inside) < 2:
+            continue
+        speed = nominal[inside]
+        direction = 1 if speed[-1] >= speed[0] else -1
+        swept = np.flatnonzero((criticals >= speed.min()) & (criticals <= speed.max()))
+        found.extend(Passage(int(k), direction, start, stop) for k in swept[:: direction])
+    return found
+
+
 @dataclass
 class PassageTracker:
-    """Running peaks and passages per critical speed, updated chunk by chunk.
+    """Running peaks and passages, updated chunk by chunk.
 
     ``criticals`` are all forward critical speeds up to beyond the run's reach (they split the
-    speed axis for the peaks); ``reach`` marks those the verdict judges.
+    speed axis for the peaks); ``passages`` are those the verdict judges.
     """
 
     criticals: np.ndarray  # forward critical speeds (rad/s), ascending
-    reach: np.ndarray  # bool, within reach of the run
+    passages: list[Passage]
     band: float
     peak_amplitude: np.ndarray = field(init=False)
     peak_node: np.ndarray = field(init=False)
@@ -46,13 +78,13 @@ class PassageTracker:
     peak_bearing_load: np.ndarray = field(init=False)
     peak_bearing: np.ndarray = field(init=False)
     passage_time: np.ndarray = field(init=False)
+    min_speed: np.ndarray = field(init=False)
+    max_speed: np.ndarray = field(init=False)
     edges: np.ndarray = field(init=False)
-    min_speed: float = field(init=False, default=np.inf)
-    max_speed: float = field(init=False, default=-np.inf)
     _last: tuple[float, float] | None = field(init=False, default=None)
 
     def __post_init__(self) -> None:
-        n = self.criticals.size
+        n = len(self.passages)
         self.peak_amplitude = np.zeros(n)
         self.peak_node = np.full(n, -1)
         self.peak_time = np.full(n, np.nan)
@@ -60,6 +92,8 @@ class PassageTracker:
         self.peak_bearing_load = np.zeros(n)
         self.peak_bearing = np.full(n, -1)
         self.passage_time = np.full(n, np.nan)
+        self.min_speed = np.full(n, np.inf)
+        self.max_speed = np.full(n, -np.inf)
         self.edges = np.concatenate([[-np.inf], np.sqrt(self.criticals[:-1] * self.criticals[1:]), [np.inf]])
 
     def update(self, t: np.ndarray, speed: np.ndarray, radial: np.ndarray, bearing_load: np.ndarray) -> None:
@@ -67,41 +101,51 @@ class PassageTracker:
         and bearing load magnitudes (N) of shape (sample, bearing)."""
         if t.size == 0:
             return
-        self.min_speed = min(self.min_speed, float(speed.min()))
-        self.max_speed = max(self.max_speed, float(speed.max()))
         rows = np.arange(t.size)
         node = np.argmax(radial, axis=1)
         amplitude = radial[rows, node]
         bearing = np.argmax(bearing_load, axis=1)
         load = bearing_load[rows, bearing]
         part = np.searchsorted(self.edges, speed, side="right") - 1
-        for k in range(self.criticals.size):
-            inside = np.flatnonzero(part == k)
+        tt, ss = (t, speed) if self._last is None else (np.append(self._last[0], t), np.append(self._last[1], speed))
+        for i, passage in enumerate(self.passages):
+            window = (t >= passage.start) & (t < passage.stop)
+            if not window.any():
+                continue
+            self.min_speed[i] = min(self.min_speed[i], float(speed[window].min()))
+            self.max_speed[i] = max(self.max_speed[i], float(speed[window].max()))
+            inside = np.flatnonzero(window & (part == passage.critical))
             if inside.size:
                 best = inside[np.argmax(amplitude[inside])]
-                if amplitude[best] > self.peak_amplitude[k]:
-                    self.peak_amplitude[k] = amplitude[best]
-                    self.peak_node[k] = node[best]
-                    self.peak_time[k] = t[best]
-                    self.peak_speed[k] = speed[best]
+                if amplitude[best] > self.peak_amplitude[i]:
+                    self.peak_amplitude[i] = amplitude[best]
+                    self.peak_node[i] = node[best]
+                    self.peak_time[i] = t[best]
+                    self.peak_speed[i] = speed[best]
                 loudest = inside[np.argmax(load[inside])]
-                if load[loudest] > self.peak_bearing_load[k]:
-                    self.peak_bearing_load[k] = load[loudest]
-                    self.peak_bearing[k] = bearing[loudest]
-        tt, ss = (t, speed) if self._last is None else (np.append(self._last[0], t), np.append(self._last[1], speed))
-        for k in np.flatnonzero(np.isnan(self.passage_time)):
-            w = self.criticals[k]
-            above = ss >= w
-            change = np.flatnonzero(above[1:] != above[:-1])
-            if change.size:
-                i = change[0]
-                s0, s1 = ss[i] - w, ss[i + 1] - w
-                self.passage_time[k] = tt[i] + (tt[i + 1] - tt[i]) * s0 / (s0 - s1)
+                if load[loudest] > self.peak_bearing_load[i]:
+                    self.peak_bearing_load[i] = load[loudest]
+                    self.peak_bearing[i] = bearing[loudest]
+            if np.isnan(self.passage_time[i]):
+                self.passage_time[i] = _crossing(tt, ss, self.criticals[passage.critical], passage)
         self._last = (float(t[-1]), float(speed[-1]))
 
     def passed(self) -> np.ndarray:
-        """Whether the speed covered each critical's whole band."""
-        return (self.min_speed <= self.criticals * (1 - self.band)) & (self.max_speed >= self.criticals * (1 + self.band))
+        """Whether the speed covered each passage's whole band within its phase."""
+        w = self.criticals[[p.critical for p in self.passages]]
+        return (self.min_speed <= w * (1 - self.band)) & (self.max_speed >= w * (1 + self.band))
+
+
+def _crossing(t: np.ndarray, speed: np.ndarray, critical: float, passage: Passage) -> float:
+    """First time (s) within the passage's phase that ``speed`` crosses ``critical`` in its direction; NaN if none."""
+    above = speed >= critical
+    change = np.flatnonzero((above[1:] != above[:-1]) & (above[1:] == (passage.direction > 0)))
+    change = change[(t[change + 1] >= passage.start) & (t[change] < passage.stop)]
+    if not change.size:
+        return np.nan
+    i = change[0]
+    s0, s1 = speed[i] - critical, speed[i + 1] - critical
+    return float(t[i] + (t[i + 1] - t[i]) * s0 / (s0 - s1))
 
 
 @dataclass(frozen=True)
@@ -109,7 +153,8 @@ class Verdict:
     """Per forward critical speed within reach (arrays), and the run's outcome."""
 
     outcome: str  # stopped | passed | captured | incomplete (interrupted / failed are set by the runner)
-    index: np.ndarray  # 1-based number of each critical among the forward critical speeds
+    index: np.ndarray  # 1-based number of each passage's critical among the forward critical speeds
+    direction: np.ndarray  # +1 met going up, -1 going down
     criticals: np.ndarray
     passed: np.ndarray
     passage_time: np.ndarray
@@ -131,6 +176,7 @@ class Verdict:
         criticals = [
             {
                 "index": int(self.index[k]),
+                "direction": "up" if self.direction[k] > 0 else "down",
                 "speed": float(self.criticals[k]),
                 "passed": bool(self.passed[k]),
                 "passage_time": _finite_or_none(self.passage_time[k]),
@@ -181,18 +227,21 @@ def judge(
     """Classify the run from its passages and the tail of its spin-speed history.
 
     ``held_since`` (s) is when the spin came to rest for good, NaN if it is not held at the end.
+    Capture is looked for among the passages of the phase the run ends in.
     """
-    sel = np.flatnonzero(tracker.reach)
-    criticals = tracker.criticals[sel]
-    passed = tracker.passed()[sel]
+    passages = tracker.passages
+    k = np.array([p.critical for p in passages], dtype=int)
+    criticals = tracker.criticals[k]
+    passed = tracker.passed()
     final = float(speed_tail[-1])
     slope = mean_acceleration(t_tail, speed_tail, capture_revolutions)
     captured_index = captured_speed = None
     stopped = not np.isnan(held_since)
     if not stopped and nominal_acceleration > 0 and slope < capture_fraction * nominal_acceleration:
-        near = np.flatnonzero(~passed & (np.abs(final / criticals - 1.0) <= tracker.band))
+        last_phase = np.array([p.start <= t_tail[-1] < p.stop for p in passages], dtype=bool)
+        near = np.flatnonzero(last_phase & ~passed & (np.abs(final / criticals - 1.0) <= tracker.band))
         if near.size:
-            captured_index, captured_speed = int(sel[near[0]]) + 1, final
+            captured_index, captured_speed = int(k[near[0]]) + 1, final
     if stopped:
         outcome = "stopped"
     elif captured_index is not None:
@@ -201,18 +250,20 @@ def judge(
         outcome = "passed"
     else:
         outcome = "incomplete"
+    found = tracker.peak_node >= 0
     return Verdict(
         outcome=outcome,
-        index=sel + 1,
+        index=k + 1,
+        direction=np.array([p.direction for p in passages], dtype=np.int8),
         criticals=criticals,
         passed=passed,
-        passage_time=np.where(passed, tracker.passage_time[sel], np.nan),
-        peak_amplitude=np.where(tracker.peak_node[sel] >= 0, tracker.peak_amplitude[sel], np.nan),
-        peak_node=tracker.peak_node[sel] + 1,
-        peak_time=tracker.peak_time[sel],
-        peak_speed=tracker.peak_speed[sel],
-        peak_bearing_load=np.where(tracker.peak_bearing[sel] >= 0, tracker.peak_bearing_load[sel], np.nan),
-        peak_bearing=tracker.peak_bearing[sel] + 1,
+        passage_time=np.where(passed, tracker.passage_time, np.nan),
+        peak_amplitude=np.where(found, tracker.peak_amplitude, np.nan),
+        peak_node=tracker.peak_node + 1,
+        peak_time=tracker.peak_time,
+        peak_speed=tracker.peak_speed,
+        peak_bearing_load=np.where(tracker.peak_bearing >= 0, tracker.peak_bearing_load, np.nan),
+        peak_bearing=tracker.peak_bearing + 1,
         captured_index=captured_index,
         captured_speed=captured_speed,
         final_speed=final,

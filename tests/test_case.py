@@ -237,7 +237,7 @@ def test_bad_override_names_the_path(override, message):
     ("override", "message"),
     [
         ("bearing.1.kyyy=1", "unknown key 'bearing.1.kyyy'; did you mean 'kyy'?"),
-        ("drive.speed=1", "unknown key 'drive.speed'; allowed here: kind, torque, acceleration, stall_torque"),
+        ("drive.qqq=1", "unknown key 'drive.qqq'; allowed here: kind, torque, acceleration, stall_torque"),
     ],
 )
 def test_new_key_set_by_override_is_caught_by_validation(override, message):

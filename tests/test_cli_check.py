@@ -86,7 +86,7 @@ def replaced(value: Any, *path: str | int):
         (replaced(1.5, "unbalance", 0, "z"), ["unbalance.0: give node or z, not both"]),
         (without("unbalance", 0, "node"), ["unbalance.0: give its location as node", "or z"]),
         (replaced(50.0, "drive", "acceleration"), ["drive.torque", "drive.acceleration", "not both"]),
-        (replaced("motr", "drive", "kind"), ['drive.kind = "motr"', '"torque", "speed" or "motor"']),
+        (replaced("motr", "drive", "kind"), ['drive.kind = "motr"', '"torque", "speed", "motor", "induction", "curve" or "controlled"']),
         (replaced(3, "model", "order"), ["model.order = 3", "2 or 4"]),
         (replaced(0.1, "run", "rtol"), ["run.rtol = 0.1", "> 0 and < 0.1"]),
         (replaced(1.0, "run", "cutoff_ratio"), ["run.cutoff_ratio = 1.0", "> 1"]),

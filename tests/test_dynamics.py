@@ -12,7 +12,16 @@ import numpy as np
 import pytest
 
 from rotorsweep.case import case_from_dict
-from rotorsweep.drive import ConstantTorque, Motor, PrescribedSpeed, SpinLoad
+from rotorsweep.drive import (
+    ConstantTorque,
+    ControlledSpeed,
+    InductionMotor,
+    Motor,
+    PrescribedSpeed,
+    SoftStart,
+    SpinLoad,
+    TorqueCurve,
+)
 from rotorsweep.dynamics import reduce
 from rotorsweep.fem import PHI, THETA, U, V, dof
 from rotorsweep.kernels import unbalance_kinematics
@@ -321,14 +330,19 @@ def test_compiled_kernel_equals_the_numpy_reference(order):
     case, model = small_rotor(order, kxy=2e4, damping=30.0)
     dyn = reduce(model, modal_basis(model, 3000.0))
     rng = np.random.default_rng(RNG_SEED + order)
-    for drive in (ConstantTorque(0.3, 200.0), PrescribedSpeed(200.0, 40.0), Motor(1.0, 500.0, 200.0)):
-        problem = RunupProblem(dyn, drive, SpinLoad(0.05))
-        numpy_twin = RunupProblem(dyn, drive, SpinLoad(0.05), compiled=False)
-        for motion in (1, -1, HELD):
+    drives = (ConstantTorque(0.3, 200.0), PrescribedSpeed(200.0, 40.0), Motor(1.0, 500.0, 200.0),
+              InductionMotor(300.0, 0.5, 0.2, 200.0), TorqueCurve((0.0, 150.0, 300.0), (0.6, 0.5, 0.1), 200.0),
+              SoftStart(ConstantTorque(0.3, 200.0), 0.5),
+              ControlledSpeed(200.0, 40.0, 400.0, 0.4, dyn.spin_inertia, 20.0))
+    load = SpinLoad(0.05, viscous=1e-4, quadratic=1e-7)
+    for drive in drives:
+        problem = RunupProblem(dyn, drive, load)
+        numpy_twin = RunupProblem(dyn, drive, load, compiled=False)
+        for motion, tripped in ((1, False), (-1, False), (HELD, False), (1, True)):
             for _ in range(3):
                 q, qd = random_rotor_state(dyn, rng)
-                y = np.concatenate([q, qd, rng.normal(size=3)])
-                compiled, reference = problem.rhs(motion)(0.3, y), numpy_twin.rhs(motion)(0.3, y)
+                y = np.concatenate([q, qd, rng.normal(size=3 + drive.states)])
+                compiled, reference = problem.rhs(motion, tripped)(0.3, y), numpy_twin.rhs(motion, tripped)(0.3, y)
                 np.testing.assert_allclose(compiled, reference, rtol=1e-9, atol=1e-9 * np.max(np.abs(reference)))
 
 

@@ -410,8 +410,9 @@ def test_result_file_layout(tmp_path, jeffcott):
     bearing = xr.open_dataset(path, engine="h5netcdf", group="bearing")
     assert bearing["force_x"].dims == ("time", "bearing_number") and bearing["force_y"].attrs["units"] == "N"
     verdict = xr.open_dataset(path, engine="h5netcdf", group="verdict")
-    assert verdict["peak_bearing_load"].dims == ("critical",) and verdict["peak_bearing_load"].attrs["units"] == "N"
-    np.testing.assert_array_equal(verdict["critical"].values, verdict["index"].values)
+    assert verdict["peak_bearing_load"].dims == ("passage",) and verdict["peak_bearing_load"].attrs["units"] == "N"
+    np.testing.assert_array_equal(verdict["passage"].values, np.arange(1, verdict.sizes["passage"] + 1))
+    np.testing.assert_array_equal(verdict["direction"].values, 1)
     for ds in (response, spin, energy, bearing, verdict):
         ds.close()
     missing = []
@@ -440,8 +441,8 @@ def test_cli_json_report(tmp_path, jeffcott):
     assert report["outcome"] == "passed" and report["captured"] is None
     assert len(report["criticals"]) == 1
     critical = report["criticals"][0]
-    assert set(critical) == {"index", "speed", "passed", "passage_time", "peak_amplitude", "peak_node", "peak_speed",
-                             "peak_bearing_load", "peak_bearing"}
+    assert set(critical) == {"index", "direction", "speed", "passed", "passage_time", "peak_amplitude", "peak_node",
+                             "peak_speed", "peak_bearing_load", "peak_bearing"}
     assert critical["index"] == 1 and critical["passed"] is True and critical["peak_node"] in (1, 2, 3)
     assert critical["peak_bearing"] in (1, 2) and report["stop_time"] is None
     with h5py.File(out, "r") as f:
@@ -539,8 +540,10 @@ def nan_after_half_a_second(monkeypatch):
     """The right-hand side returns NaN for t > 0.5 s: the integrator cannot continue."""
     original = RunupProblem.rhs
 
-    def failing(self, motion):
-        rhs = original(self, motion)
+    def failing(self, motion, tripped):
+        rhs = original(self, motion, tripped)
+        if self.dynamics.size == 0:  # the rigid rotor of the nominal speed
+            return rhs
         return lambda t, y: np.full_like(y, np.nan) if t > 0.5 else rhs(t, y)
 
     monkeypatch.setattr(RunupProblem, "rhs", failing)

@@ -65,12 +65,10 @@ class RisingTorque:
     rate: float
     initial_speed: float = 0.0
     prescribed: bool = False
+    states: int = 0
 
     def torque(self, t: float, speed: float) -> float:
         return self.rate * t
-
-    def nominal_speed(self, t, spin_inertia, load_torque):
-        return np.zeros_like(np.asarray(t, dtype=float))
 
 
 @pytest.mark.parametrize("sign", [1, -1], ids=["forward", "backward"])

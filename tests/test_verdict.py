@@ -2,13 +2,13 @@
 
 import numpy as np
 
-from rotorsweep.verdict import PassageTracker, judge
+from rotorsweep.verdict import Passage, PassageTracker, judge, passages_within_reach
 
 
 def test_a_critical_in_reach_but_never_reached_has_no_peak():
     """Speeds 0 -> 14 rad/s (below the split at sqrt(10 x 20) = 14.14) with criticals 10, 20, 30:
     critical 1 passed with its peak; 2 and 3 get NaN, not 0."""
-    tracker = PassageTracker(np.array([10.0, 20.0, 30.0]), np.array([True, True, True]), band=0.15)
+    tracker = PassageTracker(np.array([10.0, 20.0, 30.0]), [Passage(k, 1, 0.0, np.inf) for k in range(3)], band=0.15)
     t = np.linspace(0.0, 1.4, 141)
     speed = 10.0 * t
     radial = np.exp(-((speed - 10.5) ** 2))[:, None] * np.array([1e-4, 2e-4])  # node 2 is the larger
@@ -25,7 +25,7 @@ def test_a_critical_in_reach_but_never_reached_has_no_peak():
 
 def test_a_spin_held_in_a_band_is_captured_there():
     """Speed rises to 20.5 rad/s and stays: captured at critical 2 (above it, as hardening allows)."""
-    tracker = PassageTracker(np.array([10.0, 20.0, 30.0]), np.array([True, True, True]), band=0.15)
+    tracker = PassageTracker(np.array([10.0, 20.0, 30.0]), [Passage(k, 1, 0.0, np.inf) for k in range(3)], band=0.15)
     t = np.linspace(0.0, 10.0, 1001)
     speed = np.minimum(10.0 * t, 20.5)
     tracker.update(t, speed, np.full((t.size, 1), 1e-4), np.ones((t.size, 2)))

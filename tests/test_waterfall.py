@@ -113,6 +113,7 @@ def synthetic_run(path: Path, nodes: int = 3) -> tuple[np.ndarray, np.ndarray]:
             "spin/angle": angle, "spin/speed": speed, "response/u": response.real, "response/v": response.imag,
             "response/phi": np.zeros((t.size, nodes)), "response/theta": np.zeros((t.size, nodes)),
             "bearing/force_x": np.zeros((t.size, 2)), "bearing/force_y": np.zeros((t.size, 2)),
+            "spin/drive_torque": zeros, "spin/load_torque": zeros,
             **{f"energy/{name}": zeros for name in ("kinetic", "potential", "drive_work", "load_work", "dissipated")},
         })
     return t, z
