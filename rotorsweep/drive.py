@@ -27,6 +27,7 @@ class DriveLaw(Protocol):
     prescribed: bool  # True: ``acceleration(t)`` prescribes the spin; False: ``torque(t, speed)`` drives it
     initial_speed: float  # rad/s
     states: int  # extra states of the drive in the integrated vector (0, or 1 for a controller)
+    breaks: tuple[float, ...]  # times (s) where the law changes form: the integration stops there
 
     def torque(self, t: float, speed: float) -> float:
         """Drive torque (N m) at time ``t`` (s) and spin speed ``speed`` (rad/s)."""
@@ -40,6 +41,7 @@ class ConstantTorque:
     initial_speed: float
     prescribed: bool = False
     states: int = 0
+    breaks: tuple[float, ...] = ()
 
     def torque(self, t: float, speed: float) -> float:
         return self.torque_value
@@ -54,6 +56,7 @@ class Motor:
     initial_speed: float
     prescribed: bool = False
     states: int = 0
+    breaks: tuple[float, ...] = ()
 
     def torque(self, t: float, speed: float) -> float:
         return self.stall_torque * (1.0 - speed / self.no_load_speed)
@@ -77,6 +80,7 @@ class InductionMotor:
     initial_speed: float
     prescribed: bool = False
     states: int = 0
+    breaks: tuple[float, ...] = ()
 
     def torque(self, t: float, speed: float) -> float:
         s, sb = 1.0 - speed / self.synchronous_speed, self.breakdown_slip
@@ -97,6 +101,7 @@ class TorqueCurve:
     initial_speed: float
     prescribed: bool = False
     states: int = 0
+    breaks: tuple[float, ...] = ()
     _breaks: list = field(init=False, repr=False, compare=False)
     _coefficients: list = field(init=False, repr=False, compare=False)
 
@@ -112,7 +117,7 @@ class TorqueCurve:
             return self.torques[-1] + slope * (speed - x[-1])
         if speed <= 0.0:
             return self.torques[0]
-        i = bisect.bisect_right(x, speed) - 1
+        i = min(bisect.bisect_right(x, speed), len(x) - 1) - 1  # a NaN speed (a rejected trial step) stays NaN
         a, b, c, d = self._coefficients[i]
         h = speed - x[i]
         return ((a * h + b) * h + c) * h + d
@@ -131,6 +136,10 @@ class SoftStart:
     def initial_speed(self) -> float:
         return self.law.initial_speed
 
+    @property
+    def breaks(self) -> tuple[float, ...]:
+        return (self.ramp_time, *self.law.breaks)
+
     def torque(self, t: float, speed: float) -> float:
         return self.law.torque(t, speed) * min(1.0, t / self.ramp_time)
 
@@ -143,6 +152,7 @@ class PrescribedSpeed:
     acceleration_value: float
     prescribed: bool = True
     states: int = 0
+    breaks: tuple[float, ...] = ()
 
     def acceleration(self, t: float) -> float:
         return self.acceleration_value
@@ -176,6 +186,11 @@ class ControlledSpeed:
     bandwidth: float = DEFAULT_BANDWIDTH
     prescribed: bool = False
     states: int = 1
+
+    @property
+    def breaks(self) -> tuple[float, ...]:
+        """The end of the ramp."""
+        return (abs(self.target_speed - self.initial_speed) / self.acceleration_value,)
 
     def reference(self, t: float) -> tuple[float, float]:
         """Reference speed (rad/s) and its rate (rad/s^2) at ``t`` (s)."""

@@ -12,7 +12,8 @@ terms), or held at rest (``psi_dd = 0`` is prescribed, and the load is the torqu
 Events of ``solve_ivp`` switch between them exactly: a moving spin whose speed reaches zero sticks
 if the holding torque is at most ``T_c`` and otherwise turns; a held spin is released when the
 holding torque it would need exceeds ``T_c``.  At ``trip_time`` the drive switches off for good:
-the integration is split there, and the spin coasts (free, no drive torque) from then on.
+the integration is split there, and the spin coasts (free, no drive torque) from then on.  It is
+split likewise wherever the drive law changes form (the end of a soft start or of a ramp).
 """
 
 from __future__ import annotations
@@ -55,6 +56,7 @@ class RunupProblem:
         self.drive = drive
         self.load = load
         self.trip_time = math.inf if trip_time is None else float(trip_time)
+        self.breaks = sorted({b for b in (*drive.breaks, self.trip_time) if 0.0 < b < math.inf})
         self.compiled = compiled
         self.speed_index = 2 * dynamics.size + 1  # psi_d in y, and psi_dd in y_d
         self._operators = dynamics.kernel_arguments()
@@ -314,7 +316,7 @@ def integrate(
         times, states, motions, counts = [], [], [], np.zeros(3, dtype=int)
         for _ in range(MAX_SWITCHES):
             tripped = problem.tripped(t0)
-            end = t1 if tripped or problem.trip_time >= t1 else problem.trip_time
+            end = min([t1, *(b for b in problem.breaks if b > t0)])
             sol = _solve(problem, motion, tripped, t0, end, y, t_eval[(t_eval > t0) & (t_eval <= end)], rtol, atol,
                          method)
             times.append(sol.t)
@@ -329,6 +331,7 @@ def integrate(
                 t0, y = end, sol.y[:, -1]
                 if end == problem.trip_time:  # the drive switches off: a prescribed spin is free from here
                     motion = problem.initial_motion(t0, y)
+                    held_since = t0 if motion == HELD else math.nan
             if t0 >= t1:
                 break
         else:
