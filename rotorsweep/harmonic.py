@@ -46,7 +46,7 @@ def unit_response(model: RotorModel, speeds, basis: np.ndarray | None = None) ->
     force = unbalance_vector(model)
     if basis is None:
         return np.linalg.solve(z, np.broadcast_to(force, z.shape[:2])[..., None])[..., 0]
-    reduced = np.einsum("ji,sjk,kl->sil", basis, z, basis)
+    reduced = basis.T @ z @ basis
     modal_force = np.broadcast_to(force @ basis, reduced.shape[:2])
     return np.linalg.solve(reduced, modal_force[..., None])[..., 0] @ basis.T
 
