@@ -69,8 +69,9 @@ def run_case(name: str) -> dict:
     env = {**os.environ, **{k: "1" for k in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")}}
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "run.h5"
-        proc = subprocess.run([sys.executable, "-m", "rotorsweep.cli", "run", str(ROOT / "cases" / f"{name}.toml"),
-                               "-o", str(out), "--json", "--quiet"], capture_output=True, text=True, env=env)
+        script = Path(sys.executable).with_name("rotorsweep")
+        proc = subprocess.run([str(script), "run", str(ROOT / "cases" / f"{name}.toml"), "-o", str(out), "--json",
+                               "--quiet"], capture_output=True, text=True, env=env)
         if proc.returncode != 0:
             raise RuntimeError(proc.stderr)
         report = json.loads(proc.stdout)
