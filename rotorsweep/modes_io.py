@@ -27,8 +27,9 @@ from rich.table import Table
 
 from .case import Case, case_to_toml
 from .fem import DOFS_PER_NODE
-from .h5io import as_array, atomic_h5, dataset, read_string_attr, string_attr
+from .h5io import as_array, atomic_h5, dataset, string_attr
 from .modal import Campbell, CriticalSpeeds, ModalAnalysis
+from .readers import open_result
 
 KIND = "modes"
 COMPONENTS = ("u", "v", "phi", "theta")
@@ -99,11 +100,8 @@ def write_modes(path: str | Path, case: Case, result: ModalAnalysis) -> None:
 
 
 def read_modes(path: str | Path) -> ModalAnalysis:
-    """Read a file written by :func:`write_modes`; raises ValueError for any other kind of file."""
-    with h5py.File(path, "r") as f:
-        kind = read_string_attr(f, "kind") if "kind" in f.attrs else None
-        if kind != KIND:
-            raise ValueError(f"{path}: not a rotorsweep modes file (kind = {kind!r})")
+    """Read a file written by :func:`write_modes`; FileKindError (a ValueError) for any other file."""
+    with open_result(path, KIND) as f:
         c, s = f["campbell"], f["critical_speeds"]
         return ModalAnalysis(
             z=as_array(f["nodes/z"]),

@@ -16,14 +16,14 @@ import tomllib
 from collections.abc import Sequence
 from pathlib import Path
 
-import h5py
 import numpy as np
 
 from .errors import CaseError
 from .fem import DOFS_PER_NODE, U, V
 from .h5io import as_array, read_string_attr
 from .modes_io import RPM_PER_RAD_S, read_modes
-from .waterfall import ORDERS, expect_kind, read_signal, read_waterfall, result_kind, waterfall_from_run
+from .readers import FileKindError, case_title, open_result, peek_kind, require_samples
+from .waterfall import ORDERS, read_signal, read_waterfall, waterfall_from_run
 
 OKABE_ITO = ("#0072B2", "#D55E00", "#009E73", "#E69F00", "#CC79A7", "#56B4E9", "#000000", "#F0E442")
 """Colour-blind-safe line colours (Okabe & Ito), in the order they are used."""
@@ -142,28 +142,45 @@ def _paths(files: Paths) -> list[Path]:
     return [Path(files)] if isinstance(files, str | Path) else [Path(f) for f in files]
 
 
-def _case(path: Path) -> str:
-    with h5py.File(path, "r") as f:
-        return read_string_attr(f, "case")
+def _case(path: Path, kind: str) -> str:
+    """The case TOML of the rotorsweep file ``path`` of ``kind``; FileKindError if it is not TOML."""
+    with open_result(path, kind) as f:
+        case = read_string_attr(f, "case")
+    try:
+        tomllib.loads(case)
+    except tomllib.TOMLDecodeError:
+        raise FileKindError(f"{path}: damaged {kind} file: its 'case' attribute is not TOML") from None
+    return case
+
+
+def plain(text: str) -> str:
+    """``text`` drawn as written: its ``$`` escaped, so matplotlib does not read it as mathtext."""
+    return text.replace("$", r"\$")
 
 
 def _title(cases: Sequence[str]) -> str:
-    """The case title shared by every case, else empty."""
-    titles = {tomllib.loads(case).get("title", "") for case in cases}
-    return titles.pop() if len(titles) == 1 else ""
+    """The case title shared by every case (shortened, mathtext escaped), else empty."""
+    titles = {case_title(case) for case in cases}
+    return plain(titles.pop()) if len(titles) == 1 else ""
 
 
 def _labels(paths: Sequence[Path]) -> tuple[str, list[str | None]]:
-    """Title and one legend label per file (None for a single file)."""
-    cases = [_case(p) for p in paths]
+    """Title and one legend label per run file (None for a single file)."""
+    cases = [_case(p, "run") for p in paths]
     labels = case_labels(cases, [p.name for p in paths]) if len(paths) > 1 else [None]
-    return _title(cases), labels
+    return _title(cases), [None if label is None else plain(label) for label in labels]
 
 
-def _read_run(path: Path, *names: str) -> list[np.ndarray]:
-    expect_kind(path, "run")
-    with h5py.File(path, "r") as f:
-        return [as_array(f[name]) for name in names]
+def _spin(path: Path) -> tuple[np.ndarray, ...]:
+    """Time (s), spin angle (rad) and speed (rad/s), forward critical speeds (rad/s), captured index and speed."""
+    with open_result(path, "run") as f:
+        require_samples(f, path)
+        time, angle, speed = (as_array(f[name]) for name in ("time", "spin/angle", "spin/speed"))
+        judged = as_array(f["verdict/critical_speed"]) if "verdict" in f else np.empty(0)
+        forward = judged if judged.size else as_array(f["critical_speeds/forward"])
+        captured = int(f["verdict"].attrs["captured_index"]) if "verdict" in f else 0
+        at = float(f["verdict"].attrs["captured_speed"]) if captured else np.nan
+    return time, angle, speed, forward, captured, at
 
 
 def _response_units(dof: str) -> tuple[str, float]:
@@ -230,13 +247,9 @@ def plot_spin(files: Paths, rpm: bool = False, window: tuple | None = None):
     criticals: set[tuple[int, float]] = set()  # (number, speed) of every file's forward critical speeds
     labelled = False
     for path, label in zip(paths, labels):
-        time, angle, speed = _read_run(path, "time", "spin/angle", "spin/speed")
+        time, angle, speed, forward, captured, at = _spin(path)
         part = window_slice(time, window)
-        with h5py.File(path, "r") as f:
-            judged = as_array(f["verdict/critical_speed"]) if "verdict" in f else np.empty(0)
-            forward = judged if judged.size else as_array(f["critical_speeds/forward"])
-            captured = int(f["verdict"].attrs["captured_index"]) if "verdict" in f else 0
-            at = float(f["verdict"].attrs["captured_speed"]) * factor if captured else np.nan
+        at *= factor
         criticals.update(enumerate(forward.tolist(), start=1))
         if captured:
             capture = f"captured at critical {captured} ({at:.1f} {unit})"
@@ -283,8 +296,8 @@ def plot_orbit(files: Paths, node: int = 1, window: tuple | None = None):
 
 def plot_campbell(file: str | Path, rpm: bool = False):
     """Campbell diagram: whirl branches coloured by damping ratio, 1X and 2X lines, critical speeds marked."""
-    modal = read_modes(_checked(file, "modes"))
-    fig, (ax,) = _figure(_title([_case(Path(file))]))
+    modal = read_modes(file)
+    fig, (ax,) = _figure(_title([_case(Path(file), "modes")]))
     from matplotlib.cm import ScalarMappable
     from matplotlib.collections import LineCollection
     from matplotlib.colors import Normalize
@@ -326,12 +339,12 @@ def plot_campbell(file: str | Path, rpm: bool = False):
 
 def plot_modes(file: str | Path):
     """Deformed centreline of the mode shape at each forward critical speed against z (Figs 6-8)."""
-    modal = read_modes(_checked(file, "modes"))
+    modal = read_modes(file)
     s = modal.critical_speeds
     forward = np.flatnonzero(s.whirl > 0)
     if not forward.size:
         raise CaseError(f"{file}: no forward critical speed up to the Campbell diagram's top speed")
-    fig, (ax,) = _figure(_title([_case(Path(file))]))
+    fig, (ax,) = _figure(_title([_case(Path(file), "modes")]))
     for number, index in enumerate(forward, start=1):
         ax.plot(modal.z, centreline(s.mode_shape[index]), marker="o", ms=3,
                 label=f"critical {number} ({s.speed[index]:.1f} rad/s)")
@@ -348,16 +361,17 @@ def plot_waterfall(file: str | Path, node: int | None = None, dof: str | None = 
     ``file`` is a waterfall file, or a run file whose waterfall is computed for ``node`` and ``dof``.
     """
     path = Path(file)
-    if result_kind(path) == "run":
+    kind = "run" if peek_kind(path, "run or waterfall") == "run" else "waterfall"
+    if kind == "run":
         node, dof = node or 1, dof or "whirl"
         result = waterfall_from_run(path, node, dof)
     else:
+        result = read_waterfall(path)
         if node is not None or dof is not None:
             raise CaseError(f"--node and --dof apply to a run file; {path} is a computed waterfall")
-        result = read_waterfall(path)
-        with h5py.File(path, "r") as f:
+        with open_result(path, kind) as f:
             node, dof = int(f.attrs["node"]), read_string_attr(f, "dof")
-    fig, (ax,) = _figure(_title([_case(path)]))
+    fig, (ax,) = _figure(_title([_case(path, kind)]))
     from matplotlib import colormaps
     from matplotlib.colors import LogNorm
 
@@ -390,15 +404,18 @@ def plot_waterfall(file: str | Path, node: int | None = None, dof: str | None = 
 
 def plot_boundary(file: str | Path):
     """Stability boundary of a boundary study (Figs 38-39): thresholds with brackets, linear and cubic fits."""
-    path = _checked(file, "boundary")
-    with h5py.File(path, "r") as f:
+    path = Path(file)
+    with open_result(path, "boundary") as f:
         vary, threshold = as_array(f["vary"]), as_array(f["threshold"])
         low, high = as_array(f["bracket_low"]), as_array(f["bracket_high"])
         linear, cubic = as_array(f["fit/linear"]), as_array(f["fit/cubic"])
         vary_unit, threshold_unit = read_string_attr(f["vary"], "units"), read_string_attr(f["threshold"], "units")
         vary_key, search_key = read_string_attr(f, "vary_key"), read_string_attr(f, "search_key")
         critical = int(f.attrs["critical"])
-    fig, (ax,) = _figure(_title([_case(path)]))
+    found = np.isfinite(threshold)
+    if not found.any():
+        raise CaseError(f"{path}: no search found a threshold (see the status column of boundary.csv): nothing to plot")
+    fig, (ax,) = _figure(_title([_case(path, "boundary")]))
     ax.set_title(f"boundary of the passage through critical {critical}", fontsize="medium")
     ax.errorbar(vary, threshold, yerr=[threshold - low, high - threshold], fmt="o", capsize=3, label="threshold")
     x = np.linspace(np.min(vary), np.max(vary), 200)
@@ -406,7 +423,6 @@ def plot_boundary(file: str | Path):
             if np.all(np.isfinite(c))]  # a fit needs more points than succeeded searches may give
     for name, coefficients, style in fits:
         ax.plot(x, np.polyval(coefficients, x), color="black" if style == "-" else GREY, ls=style, label=name)
-    found = np.isfinite(threshold)
     edge = np.polyval(fits[-1][1], x) if fits else np.interp(x, vary[found], threshold[found])
     bottom, top = ax.get_ylim()
     # the study's runs pass for every search value above the threshold (rotorsweep.boundary)
@@ -418,11 +434,6 @@ def plot_boundary(file: str | Path):
     ax.set_ylabel(f"{search_key} ({threshold_unit})")
     ax.legend(fontsize="small")
     return fig
-
-
-def _checked(file: str | Path, kind: str) -> Path:
-    expect_kind(file, kind)
-    return Path(file)
 
 
 PLOTS = {

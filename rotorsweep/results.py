@@ -14,6 +14,7 @@ import h5py
 import numpy as np
 
 from .h5io import dataset, read_string_attr, string_attr
+from .readers import open_result
 from .verdict import Verdict
 
 RESPONSE_UNITS = {"u": "m", "v": "m", "phi": "rad", "theta": "rad"}
@@ -114,9 +115,9 @@ class RunFile:
 
 
 def read_run(path: str | Path) -> RunFile:
-    """Read the summary (not the time series) of a run result file."""
+    """Read the summary (not the time series) of a run result file; FileKindError if it is not one."""
     path = Path(path)
-    with h5py.File(path, "r") as f:
+    with open_result(path, "run", attrs=("outcome",)) as f:
         verdict = None
         if "verdict" in f:
             g = f["verdict"]
@@ -144,7 +145,7 @@ def read_run(path: str | Path) -> RunFile:
             outcome=read_string_attr(f, "outcome"),
             message=read_string_attr(f, "message") if "message" in f.attrs else "",
             case=read_string_attr(f, "case"),
-            version=read_string_attr(f, "rotorsweep_version"),
+            version=read_string_attr(f, "rotorsweep_version") if "rotorsweep_version" in f.attrs else "?",
             attrs=attrs,
             verdict=verdict,
             duration=float(t[-1]) if t.size else 0.0,

@@ -23,11 +23,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-import h5py
 import numpy as np
 
 from .errors import CaseError
 from .h5io import as_array, atomic_h5, dataset, read_string_attr, string_attr
+from .readers import open_result, require_samples
 from .results import RESPONSE_UNITS
 
 KIND = "waterfall"
@@ -125,27 +125,6 @@ def waterfall(
     return Waterfall(speed=centres, frequency=2 * np.pi * frequency, amplitude=amplitude)
 
 
-def result_kind(path: str | Path) -> str:
-    """``kind`` attribute of a rotorsweep file (``run`` for a run result file); CaseError if unreadable."""
-    path = Path(path)
-    if not path.is_file():
-        raise CaseError(f"{path}: no such file")
-    try:
-        with h5py.File(path, "r") as f:
-            if "kind" in f.attrs:
-                return read_string_attr(f, "kind")
-            return "run" if "response" in f else "unknown"
-    except OSError as exc:
-        raise CaseError(f"{path}: not an HDF5 file ({exc})") from None
-
-
-def expect_kind(path: str | Path, kind: str) -> None:
-    """Raise CaseError unless ``path`` is a rotorsweep file of ``kind``."""
-    found = result_kind(path)
-    if found != kind:
-        raise CaseError(f"{path}: expected a {kind} file, got a {found} file")
-
-
 def read_signal(path: str | Path, node: int, dof: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``time`` (s), spin ``speed`` (rad/s) and the ``dof`` of ``node`` (1-based) from a run file.
 
@@ -153,8 +132,8 @@ def read_signal(path: str | Path, node: int, dof: str) -> tuple[np.ndarray, np.n
     """
     if dof not in DOFS:
         raise CaseError(f"--dof {dof!r}: expected one of {', '.join(DOFS)}")
-    expect_kind(path, "run")
-    with h5py.File(path, "r") as f:
+    with open_result(path, "run") as f:
+        require_samples(f, path)
         count = f["nodes/z"].size
         if not 1 <= node <= count:
             raise CaseError(f"--node {node}: the run has nodes 1..{count}")
@@ -184,8 +163,7 @@ def write_waterfall(path: str | Path, result: Waterfall, *, node: int, dof: str,
 
 def read_waterfall(path: str | Path) -> Waterfall:
     """Read a file written by :func:`write_waterfall`."""
-    expect_kind(path, KIND)
-    with h5py.File(path, "r") as f:
+    with open_result(path, KIND) as f:
         return Waterfall(as_array(f["speed"]), as_array(f["frequency"]), as_array(f["amplitude"]))
 
 
@@ -197,6 +175,6 @@ def waterfall_from_run(path: str | Path, node: int = 1, dof: str = "whirl", band
 def waterfall_file(run: str | Path, output: str | Path, node: int = 1, dof: str = "whirl", bands: int = 40) -> None:
     """Compute the waterfall of a run result file and write it to ``output`` (``rotorsweep waterfall``)."""
     result = waterfall_from_run(run, node, dof, bands)
-    with h5py.File(run, "r") as f:
+    with open_result(run, "run") as f:
         case = read_string_attr(f, "case")
     write_waterfall(output, result, node=node, dof=dof, case=case, source=str(run))

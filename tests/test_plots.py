@@ -363,7 +363,7 @@ def test_cli_renders_every_kind(files, tmp_path):
         ("time", "run", ["--dof", "whirl"], "--dof whirl"),
         ("time", "run", ["--window", "5:6"], "--window 5:6: no samples"),
         ("spin", "run", ["--node", "2"], "--node does not apply to --kind spin"),
-        ("campbell", "run", [], "expected a modes file, got a run file"),
+        ("campbell", "run", [], "not a rotorsweep modes file: it is a 'run' file"),
         ("pie", "run", [], "--kind 'pie': expected one of time, spin"),
         ("time", "run", ["-o", "x.jpg"], "must end in .png, .pdf, .svg"),
     ],

@@ -168,6 +168,6 @@ def test_cli_rejects_a_file_that_is_not_a_run(tmp_path):
     other = tmp_path / "other.h5"
     with h5py.File(other, "w") as f:
         f.attrs["kind"] = "modes"
-    assert "expected a run file, got a modes file" in runner.invoke(cli.app, ["waterfall", str(other)]).stderr
+    assert "not a rotorsweep run file: it is a 'modes' file" in runner.invoke(cli.app, ["waterfall", str(other)]).stderr
     missing = runner.invoke(cli.app, ["waterfall", str(tmp_path / "none.h5")])
     assert missing.exit_code == cli.EXIT_INVALID and "no such file" in missing.stderr

@@ -1,0 +1,139 @@
+"""One file-kind check shared by every reader of rotorsweep files (``show``, ``waterfall``, ``plot``).
+
+Every file that rotorsweep writes has a ``kind`` root attribute (``modes``, ``waterfall``,
+``boundary``, ``sweep``), except run files, which are recognised by their layout.  A reader opens
+its file with :func:`open_result`, which turns every way the file can be wrong into one line.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import tomllib
+from collections.abc import Iterator
+from pathlib import Path
+
+import h5py
+
+from .errors import CaseError
+from .h5io import read_string_attr
+
+LAYOUTS: dict[str, tuple[str, ...]] = {
+    "run": (
+        "time", "nodes/z", "spin/angle", "spin/speed", "response/u", "response/v", "response/phi", "response/theta",
+    ),
+    "modes": (
+        "natural_frequencies", "nodes/z", "campbell/speed", "campbell/frequency", "campbell/damping_ratio",
+        "campbell/whirl", "critical_speeds/speed", "critical_speeds/whirl", "critical_speeds/damping_ratio",
+        "critical_speeds/rest_frequency",
+    ),
+    "waterfall": ("speed", "frequency", "amplitude"),
+    "boundary": ("vary", "threshold", "bracket_low", "bracket_high", "fit/linear", "fit/cubic"),
+}
+"""Numeric datasets that every file of a kind holds; the ``kind`` root attribute names the kind."""
+ROOT_ATTRS = {"run": ("case",), "modes": ("case",), "waterfall": ("case", "node", "dof"),
+              "boundary": ("case", "critical", "vary_key", "search_key")}
+"""Root attributes that every file of a kind holds."""
+
+
+class FileKindError(CaseError, ValueError):
+    """A file is missing, not HDF5, damaged, or not the kind of rotorsweep file a reader expects."""
+
+
+def file_kind(f: h5py.File) -> str | None:
+    """The ``kind`` root attribute of ``f``; ``run`` for a file with the run layout but no ``kind``; else None."""
+    if "kind" in f.attrs:
+        return read_string_attr(f, "kind")
+    return "run" if all(name in f for name in LAYOUTS["run"]) else None
+
+
+def _missing_part(f: h5py.File, kind: str, attrs: tuple[str, ...]) -> str | None:
+    """What a file that says it is of ``kind`` lacks for a reader that also needs root ``attrs``, or None."""
+    for name in ROOT_ATTRS[kind] + attrs:
+        if name not in f.attrs:
+            return f"no root attribute {name!r}"
+    for name in LAYOUTS[kind]:
+        item = f.get(name)
+        if not isinstance(item, h5py.Dataset) or item.dtype.kind not in "biuf":
+            return f"no numeric dataset {name!r}"
+    if kind == "run":
+        samples, nodes = f["time"].shape[0], f["nodes/z"].shape[0]
+        for name in LAYOUTS["run"][2:]:
+            shape = f[name].shape
+            if shape[0] != samples or (name.startswith("response/") and shape[1:] != (nodes,)):
+                return f"{name!r} has shape {shape}, expected ({samples}{', ' + str(nodes) if len(shape) > 1 else ''})"
+    return None
+
+
+def _describe_kind(kind: str | None) -> str:
+    return "an HDF5 file that rotorsweep did not write (no 'kind' attribute)" if kind is None else f"a {kind!r} file"
+
+
+@contextlib.contextmanager
+def open_result(path: str | Path, kind: str, attrs: tuple[str, ...] = ()) -> Iterator[h5py.File]:
+    """Open the rotorsweep file ``path`` of ``kind`` (a key of :data:`LAYOUTS`) for reading.
+
+    ``attrs`` are root attributes that this reader needs beyond :data:`ROOT_ATTRS`.
+    Raises :class:`FileKindError` (a CaseError: exit 2), in one line naming the file and what was
+    expected, when the file is missing, not HDF5, truncated, of another kind or lacks part of its
+    layout, including read errors inside the ``with`` body.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise FileKindError(f"{path}: no such file (expected a rotorsweep {kind} file)")
+    try:
+        f = h5py.File(path, "r")
+    except OSError as exc:
+        raise FileKindError(f"{path}: not a rotorsweep {kind} file: not readable as HDF5 ({exc})") from None
+    try:
+        found = file_kind(f)
+        if found != kind:
+            raise FileKindError(f"{path}: not a rotorsweep {kind} file: it is {_describe_kind(found)}")
+        missing = _missing_part(f, kind, attrs)
+        if missing:
+            raise FileKindError(f"{path}: damaged {kind} file: {missing}")
+        yield f
+    except (OSError, KeyError) as exc:
+        raise FileKindError(f"{path}: damaged {kind} file ({exc})") from None
+    finally:
+        f.close()
+
+
+def peek_kind(path: str | Path, expected: str) -> str | None:
+    """The kind of the file ``path`` (see :func:`file_kind`); FileKindError naming the ``expected`` kinds
+    if it cannot be opened."""
+    path = Path(path)
+    if not path.is_file():
+        raise FileKindError(f"{path}: no such file (expected a rotorsweep {expected} file)")
+    try:
+        with h5py.File(path, "r") as f:
+            return file_kind(f)
+    except OSError as exc:
+        raise FileKindError(f"{path}: not a rotorsweep {expected} file: not readable as HDF5 ({exc})") from None
+
+
+def require_samples(f: h5py.File, path: str | Path) -> int:
+    """The sample count of the open run file ``f``; FileKindError when it has none (interrupted at once)."""
+    samples = f["time"].shape[0]
+    if samples == 0:
+        outcome = read_string_attr(f, "outcome") if "outcome" in f.attrs else "unknown"
+        raise FileKindError(f"{path}: the run has no samples to show (outcome {outcome})")
+    return samples
+
+
+TITLE_LIMIT = 120
+"""Characters of a case title that the terminal and the figures show."""
+
+
+def shorten(text: str, limit: int = TITLE_LIMIT) -> str:
+    """``text`` on one line, cut to ``limit`` characters with an ellipsis."""
+    line = " ".join(text.split())
+    return line if len(line) <= limit else line[: limit - 1] + "…"
+
+
+def case_title(case: str) -> str:
+    """The shortened ``title`` of a case TOML; empty when it has none or is not TOML."""
+    try:
+        title = tomllib.loads(case).get("title", "")
+    except tomllib.TOMLDecodeError:
+        return ""
+    return shorten(title) if isinstance(title, str) else ""
