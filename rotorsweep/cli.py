@@ -160,7 +160,10 @@ def run(
 
 
 @command()
-def show(result: Annotated[Path, typer.Argument(help="Result file written by `rotorsweep run`.")]) -> None:
+def show(
+    result: Annotated[Path, typer.Argument(help="Result file written by `rotorsweep run`.")],
+    all_columns: Annotated[bool, typer.Option("--all", help="Every verdict column (rpm, peak time).")] = False,
+) -> None:
     """Print the verdict table and key figures of an existing run result file."""
     from rotorsweep.report import show_run
     from rotorsweep.results import read_run
@@ -171,7 +174,7 @@ def show(result: Annotated[Path, typer.Argument(help="Result file written by `ro
         run_file = read_run(result)
     except (OSError, KeyError) as exc:
         raise CaseError(f"{result}: not a rotorsweep run file ({exc})") from None
-    show_run(run_file, Console())
+    show_run(run_file, Console(), all_columns)
 
 
 @command()

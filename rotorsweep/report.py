@@ -4,16 +4,22 @@ from __future__ import annotations
 
 import contextlib
 import math
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
 
+from rich import box
 from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
+from rich.text import Text
 
+from .readers import case_title, shorten
 from .results import RunFile
 from .verdict import Verdict
 
 RPM_PER_RAD_S = 60.0 / (2.0 * math.pi)
+MESSAGE_LIMIT = 500
+"""Characters of a result file's message that ``show`` prints."""
 
 
 @contextlib.contextmanager
@@ -43,63 +49,77 @@ def run_progress(duration: float, enabled: bool = True) -> Iterator:
         yield update
 
 
-def verdict_table(verdict: Verdict, title: str = "") -> Table:
-    """Per-critical verdict: speed, passed, passage time, peak amplitude, its node and speed."""
-    table = Table(title=title or None)
-    for header in (
-        "critical",
-        "speed (rad/s)",
-        "speed (rpm)",
-        "verdict",
-        "passage time (s)",
-        "peak amplitude (mm)",
-        "peak node",
-        "peak at spin (rad/s)",
-    ):
-        table.add_column(header, justify="right")
-    for k, speed in enumerate(verdict.criticals):
-        if verdict.passed[k]:
-            state = "[green]passed"
-        elif verdict.captured_index == verdict.index[k]:
-            state = "[red]captured"
-        else:
-            state = "[yellow]not passed"
-        table.add_row(
-            str(verdict.index[k]),
-            f"{speed:.2f}",
-            f"{speed * RPM_PER_RAD_S:.0f}",
-            state,
-            _fmt(verdict.passage_time[k], ".3f"),
-            _fmt(verdict.peak_amplitude[k] * 1e3, ".4f"),
-            str(int(verdict.peak_node[k])) if verdict.peak_node[k] > 0 else "-",
-            _fmt(verdict.peak_speed[k], ".1f"),
-        )
+@dataclass(frozen=True)
+class Column:
+    """One column of the verdict table: a name, its SI unit (shown on a line below), how to fill a cell."""
+
+    name: str
+    unit: str
+    cell: Callable[[Verdict, int], str | Text]
+    detail: bool = False
+    """Shown only by ``rotorsweep show --all``."""
+
+
+def _state(verdict: Verdict, k: int) -> Text:
+    if verdict.passed[k]:
+        return Text("passed", style="green")
+    if verdict.captured_index == verdict.index[k]:
+        return Text("captured", style="red")
+    return Text("not passed", style="yellow")
+
+
+VERDICT_COLUMNS = (
+    Column("#", "", lambda v, k: str(v.index[k])),
+    Column("speed", "rad/s", lambda v, k: f"{v.criticals[k]:.2f}"),
+    Column("speed", "rpm", lambda v, k: f"{v.criticals[k] * RPM_PER_RAD_S:.0f}", detail=True),
+    Column("verdict", "", _state),
+    Column("passage", "s", lambda v, k: _fmt(v.passage_time[k], ".3f")),
+    Column("peak", "mm", lambda v, k: _fmt(v.peak_amplitude[k] * 1e3, ".4f")),
+    Column("node", "", lambda v, k: str(int(v.peak_node[k])) if v.peak_node[k] > 0 else "-"),
+    Column("peak at", "s", lambda v, k: _fmt(v.peak_time[k], ".3f"), detail=True),
+    Column("peak at", "rad/s", lambda v, k: _fmt(v.peak_speed[k], ".1f")),
+)
+"""The verdict table's columns, in order; a unit is written below its name."""
+
+
+def verdict_table(verdict: Verdict, title: str = "", all_columns: bool = False) -> Table:
+    """Per-critical verdict in :data:`VERDICT_COLUMNS` (without the detail columns unless ``all_columns``).
+
+    Narrow enough for an 80-column terminal; the ``title`` (user text) is shown as written, shortened.
+    """
+    columns = [c for c in VERDICT_COLUMNS if all_columns or not c.detail]
+    table = Table(title=Text(shorten(title)) if title else None, box=box.SIMPLE_HEAD, collapse_padding=True, pad_edge=False)
+    for column in columns:
+        table.add_column(f"{column.name}\n({column.unit})" if column.unit else column.name, justify="right")
+    for k in range(verdict.criticals.size):
+        table.add_row(*(column.cell(verdict, k) for column in columns))
     return table
 
 
-def outcome_line(outcome: str, final_speed: float | None, captured_speed: float | None = None) -> str:
+def outcome_line(outcome: str, final_speed: float | None, captured_speed: float | None = None) -> Text:
     """One line: the outcome and the final spin speed."""
     colour = {"passed": "green", "captured": "red", "incomplete": "yellow"}.get(outcome, "magenta")
-    text = f"outcome: [bold {colour}]{outcome}[/]"
+    text = Text.assemble("outcome: ", (outcome, f"bold {colour}"))
     if final_speed is not None:
-        text += f"   final spin speed {final_speed:.2f} rad/s ({final_speed * RPM_PER_RAD_S:.0f} rpm)"
+        text.append(f"   final spin speed {final_speed:.2f} rad/s ({final_speed * RPM_PER_RAD_S:.0f} rpm)")
     return text
 
 
-def show_run(run: RunFile, console: Console) -> None:
-    """Print what ``rotorsweep show`` reports about a result file."""
-    title = next((line.split("=", 1)[1].strip().strip('"') for line in run.case.splitlines() if line.startswith("title")), "")
-    console.print(f"[bold]{run.path}[/]  {title}")
+def show_run(run: RunFile, console: Console, all_columns: bool = False) -> None:
+    """Print what ``rotorsweep show`` reports about a result file (file text shown as written, not as markup)."""
+    console.print(Text.assemble((str(run.path), "bold"), "  ", case_title(run.case)))
     console.print(
-        f"rotorsweep {run.version}; {run.samples} samples over {run.duration:.3f} s; "
-        f"method {run.attrs.get('method', '?')} ({run.attrs.get('integrator', '?')}), "
-        f"wall time {float(run.attrs.get('wall_time', float('nan'))):.2f} s"
+        Text(
+            f"rotorsweep {run.version}; {run.samples} samples over {run.duration:.3f} s; "
+            f"method {run.attrs.get('method', '?')} ({run.attrs.get('integrator', '?')}), "
+            f"wall time {float(run.attrs.get('wall_time', float('nan'))):.2f} s"
+        )
     )
     if run.verdict is not None:
-        console.print(verdict_table(run.verdict))
+        console.print(verdict_table(run.verdict, all_columns=all_columns))
     console.print(outcome_line(run.outcome, run.verdict.final_speed if run.verdict else None))
     if run.message:
-        console.print(f"message: {run.message}")
+        console.print(Text(f"message: {shorten(run.message, MESSAGE_LIMIT)}"))
 
 
 def _fmt(value: float, spec: str) -> str:
