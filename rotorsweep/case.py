@@ -509,9 +509,11 @@ def _read_toml(path: Path) -> dict[str, Any]:
     except OSError as exc:
         raise CaseError(f"cannot read case file {path}: {exc.strerror or exc}") from None
     try:
-        return tomllib.loads(text)
+        return tomllib.loads(text.removeprefix("\ufeff"))  # a byte-order mark is not part of the document
     except tomllib.TOMLDecodeError as exc:
         raise CaseError(f"{path}: invalid TOML: {exc}") from None
+    except RecursionError:
+        raise CaseError(f"{path}: invalid TOML: arrays or tables nested too deeply for a case") from None
 
 
 def case_from_dict(data: Mapping[str, Any]) -> Case:
