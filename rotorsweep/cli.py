@@ -43,6 +43,10 @@ SetOption = Annotated[
     ),
 ]
 
+ForceOption = Annotated[
+    bool, typer.Option("--force", help="Start even when the estimated RAM, disk space or integration steps are too many.")
+]
+
 F = TypeVar("F", bound=Callable[..., object])
 
 
@@ -107,15 +111,18 @@ def modes(
         bool, typer.Option("--json", help="Print only a JSON summary (rad/s) on stdout instead of the table.")
     ] = False,
     overrides: SetOption = None,
+    force: ForceOption = False,
 ) -> None:
     """Natural frequencies, Campbell diagram and critical speeds (up to modes.max_speed) of the linear rotor."""
     import json
 
+    from rotorsweep import guards
     from rotorsweep.modal import modal_analysis, summary
     from rotorsweep.model import build_model
     from rotorsweep.modes_io import modes_table, write_modes
 
     loaded = load(case, overrides)
+    guards.check_modes(loaded, output, force)
     settings = loaded.modes
     try:
         result = modal_analysis(build_model(loaded), settings.max_speed, settings.speeds, settings.count)
@@ -135,15 +142,18 @@ def run(
     as_json: Annotated[bool, typer.Option("--json", help="Print only the JSON verdict on stdout.")] = False,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar and no table.")] = False,
     overrides: SetOption = None,
+    force: ForceOption = False,
 ) -> None:
     """Run the nonlinear run-up and write time histories, critical speeds and verdicts to HDF5."""
     import json
     import signal
 
+    from rotorsweep import guards
     from rotorsweep.report import outcome_line, run_progress, verdict_table
     from rotorsweep.runup import run_case
 
     loaded = load(case, overrides)
+    guards.check_run(loaded, output, force)
     signal.signal(signal.SIGTERM, signal.default_int_handler)  # a killed batch job still leaves its file
     with run_progress(loaded.run.duration, enabled=not (quiet or as_json)) as progress:
         summary = run_case(loaded, output, progress)

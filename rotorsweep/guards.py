@@ -1,0 +1,336 @@
+"""Guards that ``run`` and ``modes`` apply before they start.
+
+* Plausibility: material, shaft and bearing values within physical bounds, an unbalance that is a
+  small part of the rotor; else a :class:`CaseError` (exit 2) naming the key.
+
+``--force`` skips the next two:
+
+* Size: the RAM and disk space a request needs, estimated from the case, against what the
+  machine has free; too much is a :class:`CaseError` (exit 2) naming the key and the estimate.
+* Effort: the integration steps of a run-up, from the spin revolutions and the fastest
+  eigenvalue of the kept modes (which bounds an explicit integrator's step); too many is a
+  :class:`SolverError` (exit 3) before any step is taken.
+
+The estimates are pure functions of the case and of the free RAM and disk space passed in; the
+constants were measured on the paper rotor (``cases/paper_table2.toml``, docs/performance.md).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import resource
+import shutil
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .case import Case
+from .errors import CaseError, SolverError
+
+DOUBLE = 8  # bytes
+RUN_DENSE_MATRICES = 16
+"""n_dofs x n_dofs float arrays alive while a run builds and reduces its model (15 measured at 200-400 elements)."""
+FULL_STATE_MATRICES = 8
+"""(2 n_dofs)^2 float arrays of a ``run.method = "full"`` run: Radau's Jacobian and its complex LU."""
+CHUNK_DOUBLES_PER_DOF = 10
+"""Floats per DOF and sample of one chunk: solver output, nodal response and derived series (3.7 kB/sample
+measured at 44 DOFs)."""
+CHUNK_DOUBLES_PER_SAMPLE = 50
+GRID_BYTES_PER_SAMPLE = 16
+"""The sample times of the whole run, held as an array and as solve_ivp's evaluation times."""
+FILE_CHUNK_ROWS = 4096
+"""Most samples in one HDF5 chunk of a run file; the file holds whole chunks (rotorsweep.results.RunWriter)."""
+SCALAR_SERIES = 8
+"""Series of one float per sample in a run file: time, spin angle and speed, five energies (plus 4 per node)."""
+MODES_BYTES_PER_ENTRY = 32
+"""Bytes per entry of the (2 n_dofs)^2 state matrix at each Campbell speed (batched eig; 26-28 measured)."""
+STEPS_PER_REVOLUTION = 4.0
+"""DOP853 steps per spin revolution at the default tolerances (3.1 to 3.9 measured on the paper rotor)."""
+EXPLICIT_STABILITY = 4.0
+"""|h lambda| that an explicit integrator's step stays below on the fastest kept eigenvalue lambda."""
+EXPLICIT = ("DOP853", "RK45")
+MAX_STEPS = 1e7
+"""Integration steps a run may take (about 30 min at the 0.17 ms per step of the paper rotor)."""
+FORCE_HINT = "pass --force to start anyway"
+UNBALANCE_FRACTION = 0.1
+"""Largest total unbalance mass, as a fraction of the rotor's (shaft and disks); the paper's is 0.05 to 0.3 %."""
+
+
+@dataclass(frozen=True)
+class Need:
+    """Bytes of ``resource`` (``RAM`` or ``disk``) that one part of a request takes, and the keys that set it."""
+
+    resource: str
+    size: float
+    cause: str
+
+
+def size_text(size: float) -> str:
+    """``size`` bytes in kB, MB, GB, TB or PB (SI), 2 significant digits."""
+    for unit, scale in (("PB", 1e15), ("TB", 1e12), ("GB", 1e9), ("MB", 1e6)):
+        if size >= scale:
+            return f"{size / scale:.3g} {unit}"
+    return f"{size / 1e3:.3g} kB"
+
+
+def run_samples(case: Case) -> int:
+    """Samples that a run writes: every 1/run.output_rate s from 0 to run.duration."""
+    return math.floor(case.run.duration * case.run.output_rate + 1e-9) + 1
+
+
+def run_needs(case: Case, nodes: int) -> list[Need]:
+    """RAM and disk that ``rotorsweep run`` takes for ``case`` on a mesh of ``nodes`` nodes."""
+    run = case.run
+    dofs = 4 * nodes
+    samples = run_samples(case)
+    per_chunk = max(1, round(run.chunk * run.output_rate))
+    chunk = min(per_chunk, samples)
+    rows = min(per_chunk, FILE_CHUNK_ROWS)
+    stored = math.ceil(samples / rows) * rows
+    rate = f"run.duration = {run.duration:g} s at run.output_rate = {run.output_rate:g} samples/s"
+    elements = f"shaft.elements = {case.shaft.total_elements} ({dofs} DOFs)"
+    needs = [
+        Need("RAM", RUN_DENSE_MATRICES * dofs**2 * DOUBLE, elements),
+        Need("RAM", GRID_BYTES_PER_SAMPLE * samples, f"{rate} ({samples:.3g} samples)"),
+        Need("RAM", chunk * (CHUNK_DOUBLES_PER_DOF * dofs + CHUNK_DOUBLES_PER_SAMPLE) * DOUBLE,
+             f"run.chunk = {run.chunk:g} s at run.output_rate = {run.output_rate:g} samples/s ({chunk:.3g} samples)"),
+        Need("disk", stored * (SCALAR_SERIES + dofs) * DOUBLE, f"{rate} ({samples:.3g} samples of {nodes} nodes)"),
+    ]
+    if run.method == "full":
+        needs.append(Need("RAM", FULL_STATE_MATRICES * (2 * dofs) ** 2 * DOUBLE, f'{elements} with run.method = "full"'))
+    return needs
+
+
+def modes_needs(case: Case, nodes: int) -> list[Need]:
+    """RAM and disk that ``rotorsweep modes`` takes for ``case`` on a mesh of ``nodes`` nodes."""
+    dofs, speeds, count = 4 * nodes, case.modes.speeds, case.modes.count
+    elements = f"shaft.elements = {case.shaft.total_elements} ({dofs} DOFs)"
+    return [
+        Need("RAM", RUN_DENSE_MATRICES * dofs**2 * DOUBLE, elements),
+        Need("RAM", MODES_BYTES_PER_ENTRY * speeds * (2 * dofs) ** 2,
+             f"modes.speeds = {speeds} with {elements}"),
+        Need("disk", speeds * count * (2 * dofs + 4) * DOUBLE, f"modes.speeds = {speeds} x modes.count = {count}"),
+    ]
+
+
+def excess(needs: list[Need], free: dict[str, float], where: dict[str, str]) -> str | None:
+    """Why ``needs`` do not fit in the ``free`` bytes of each resource (``where`` names it), or None."""
+    for name in ("RAM", "disk"):
+        parts = [n for n in needs if n.resource == name]
+        total = sum(n.size for n in parts)
+        if parts and total > free[name]:
+            largest = max(parts, key=lambda n: n.size)
+            return (f"{largest.cause}: needs about {size_text(total)} of {name}, "
+                    f"{size_text(free[name])} {where[name]}; {FORCE_HINT}")
+    return None
+
+
+PLAUSIBLE = {
+    "density": (0.1, 1e5, "kg/m^3", "below foams, above osmium"),
+    "youngs_modulus": (1e3, 1e16, "Pa", "soft gels to 10^4 x diamond"),
+    "length": (1e-4, 1e4, "m", "0.1 mm to 10 km"),
+    "radius": (1e-6, 10.0, "m", "1 um to 10 m"),
+    "stiffness": (-1e16, 1e16, "N/m", "rigid supports are 1e9 to 1e11 N/m"),
+    "damping": (-1e16, 1e16, "N s/m", "oil-film bearings are 1e3 to 1e6 N s/m"),
+}
+"""Physical plausibility bounds (low, high, unit, an example); far outside them the eigen-solvers overflow or lose every
+digit, or the integration never ends."""
+
+
+def _quantities(case: Case) -> list[tuple[str, str, float]]:
+    """``(key, bound name, value)`` of every quantity with a :data:`PLAUSIBLE` range."""
+    items = [("material.density", "density", case.material.density),
+             ("material.youngs_modulus", "youngs_modulus", case.material.youngs_modulus)]
+    if case.shaft.section:
+        sections = [(f"shaft.section.{i}.", s) for i, s in enumerate(case.shaft.section)]
+    else:
+        sections = [("shaft.", case.shaft)]
+    for prefix, section in sections:
+        items += [(prefix + "length", "length", section.length), (prefix + "radius", "radius", section.radius)]
+    for i, bearing in enumerate(case.bearing):
+        items += [(f"bearing.{i}.{k}", "stiffness", getattr(bearing, k)) for k in ("kxx", "kyy", "kxy", "kyx")]
+        items += [(f"bearing.{i}.{c}", "damping", getattr(bearing, c)) for c in ("cxx", "cyy", "cxy", "cyx")]
+    return items
+
+
+def implausible(case: Case) -> str | None:
+    """The first quantity outside its :data:`PLAUSIBLE` range, as a message naming the key, or None."""
+    for key, name, value in _quantities(case):
+        low, high, unit, why = PLAUSIBLE[name]
+        if not low <= value <= high:
+            return f"{key} = {value:g} {unit} is not plausible: expected {low:g} to {high:g} {unit} ({why})"
+    return None
+
+
+def rotor_mass(case: Case) -> float:
+    """Mass (kg) of the shaft sections and the disks."""
+    shaft = sum(case.material.density * math.pi * (s.radius**2 - s.inner_radius**2) * s.length
+                for s in case.shaft.sections())
+    return shaft + sum(d.mass for d in case.disk)
+
+
+def unbalance_problem(case: Case) -> str | None:
+    """Why the unbalance is no small part of the rotor, naming the key, or None."""
+    total, rotor = sum(u.mass for u in case.unbalance), rotor_mass(case)
+    if total <= UNBALANCE_FRACTION * rotor:
+        return None
+    keys = " + ".join(f"unbalance.{i}.mass" for i in range(len(case.unbalance)))
+    return (f"{keys} = {total:g} kg is {total / rotor:.3g} x the rotor's mass ({rotor:.3g} kg: shaft and disks); "
+            f"an unbalance must stay below {UNBALANCE_FRACTION:.0%} of it")
+
+
+# --- the machine -------------------------------------------------------------------------------
+
+
+def free_memory() -> float:
+    """Bytes of RAM this process may still take: the available memory, under any address-space limit."""
+    available = os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    try:
+        with open("/proc/meminfo") as f:
+            info = dict(line.split(":", 1) for line in f)
+        available = int(info["MemAvailable"].split()[0]) * 1024
+    except (OSError, KeyError, ValueError):
+        pass
+    limit = resource.getrlimit(resource.RLIMIT_AS)[0]
+    if limit != resource.RLIM_INFINITY:
+        available = min(available, limit - _address_space())
+    return float(max(available, 0))
+
+
+def _address_space() -> int:
+    """Bytes of address space this process uses now (0 where /proc is missing)."""
+    try:
+        with open("/proc/self/statm") as f:
+            return int(f.read().split()[0]) * os.sysconf("SC_PAGE_SIZE")
+    except OSError:
+        return 0
+
+
+def free_disk(path: Path) -> float:
+    """Free bytes on the file system that will hold ``path`` (its nearest existing parent)."""
+    folder = Path(path).resolve().parent
+    while not folder.exists():
+        folder = folder.parent
+    return float(shutil.disk_usage(folder).free)
+
+
+def _check_size(needs: list[Need], output: Path) -> None:
+    folder = Path(output).resolve().parent
+    message = excess(needs, {"RAM": free_memory(), "disk": free_disk(output)},
+                     {"RAM": "available", "disk": f"free in {folder}"})
+    if message:
+        raise CaseError(message)
+
+
+# --- integration effort ------------------------------------------------------------------------
+
+
+def step_estimate(revolutions: float, duration: float, fastest: float, explicit: bool) -> float:
+    """Integration steps of a run-up over ``revolutions`` spin revolutions in ``duration`` s.
+
+    ``fastest`` is the largest |eigenvalue| (1/s) of the kept modes, which limits an ``explicit``
+    integrator's step to ``EXPLICIT_STABILITY / fastest``.
+    """
+    steps = STEPS_PER_REVOLUTION * revolutions
+    if explicit:
+        steps = max(steps, duration * fastest / EXPLICIT_STABILITY)
+    return steps
+
+
+def fastest_eigenvalue(dynamics) -> float:
+    """Largest |eigenvalue| (1/s) of the linear reduced rotor at rest: stiffness, damping and circulatory terms."""
+    r = dynamics.size
+    mass = dynamics.mass_constant[:r, :r]
+    with np.errstate(all="ignore"):
+        stiffness = np.linalg.solve(mass, dynamics.stiffness + dynamics.circulatory)
+        damping = np.linalg.solve(mass, dynamics.damping)
+        state = np.block([[np.zeros((r, r)), np.eye(r)], [-stiffness, -damping]])
+        if not np.all(np.isfinite(state)):
+            return math.inf
+        return float(np.abs(np.linalg.eigvals(state)).max())
+
+
+@dataclass(frozen=True)
+class Effort:
+    """The integration effort of a run-up: spin ``revolutions``, the ``fastest`` kept eigenvalue (1/s; NaN if
+    not computed), the estimated ``steps`` and the ``integrator``."""
+
+    revolutions: float
+    fastest: float
+    steps: float
+    integrator: str
+
+
+def run_effort(case: Case) -> Effort:
+    """The effort of the case's run-up, set up as :func:`rotorsweep.runup.run_case` does (model, nominal
+    spin, modal basis); the modes are not computed when the revolutions alone are too many."""
+    from .drive import drive_from_case
+    from .dynamics import modal_basis
+    from .model import build_model
+    from .runup import CRITICAL_BASIS_MODES, CRITICAL_BASIS_RATIO, choose_formulation
+
+    model = build_model(case)
+    time = np.linspace(0.0, case.run.duration, 201)
+    law = drive_from_case(case, model.polar_inertia)
+    with np.errstate(all="ignore"):
+        nominal = np.abs(law.nominal_speed(time, model.polar_inertia, case.drive.load_torque))
+    revolutions = float(np.trapezoid(nominal, time) / (2 * np.pi))
+    if not STEPS_PER_REVOLUTION * revolutions <= MAX_STEPS:
+        return Effort(revolutions, math.nan, STEPS_PER_REVOLUTION * revolutions, case.run.integrator)
+    top = float(nominal.max())
+    search = 1.25 * top * (1 + case.verdict.band) + 1.0
+    basis = modal_basis(model, CRITICAL_BASIS_RATIO * search, min_modes=CRITICAL_BASIS_MODES)
+    formulation = choose_formulation(case, model, top, basis)
+    fastest = fastest_eigenvalue(formulation.dynamics)
+    explicit = formulation.integrator in EXPLICIT
+    steps = step_estimate(revolutions, case.run.duration, fastest, explicit)
+    return Effort(revolutions, fastest, steps, formulation.integrator)
+
+
+def effort_problem(case: Case, effort: Effort) -> str | None:
+    """Why the run-up would take too many steps, naming the keys to change, or None."""
+    if effort.steps <= MAX_STEPS:
+        return None
+    if STEPS_PER_REVOLUTION * effort.revolutions >= effort.steps:
+        cause = (f"{effort.revolutions:.2g} spin revolutions in run.duration = {case.run.duration:g} s "
+                 "(set by the [drive] keys torque, acceleration, initial_speed): shorten the run or weaken the drive")
+    else:
+        cause = (f"the fastest kept mode (|eigenvalue| {effort.fastest:.2g} 1/s, from the bearing stiffness or "
+                 f"damping or the shaft's stiffness) limits {effort.integrator} to steps of "
+                 f"{EXPLICIT_STABILITY / effort.fastest:.2g} s: soften it or use run.method = \"full\"")
+    return f"run: about {effort.steps:.2g} integration steps, more than {MAX_STEPS:.0e}; {cause}; {FORCE_HINT}"
+
+
+# --- what the commands call --------------------------------------------------------------------
+
+
+def _nodes(case: Case) -> int:
+    from .mesh import build_mesh
+
+    return build_mesh(case).z.size
+
+
+def check_run(case: Case, output: Path, force: bool = False) -> None:
+    """Refuse an implausible unbalance (CaseError); unless ``force``, a run that does not fit in RAM or on
+    disk (CaseError) or would take too many steps (SolverError)."""
+    problem = implausible(case) or unbalance_problem(case)
+    if problem:
+        raise CaseError(problem)
+    if force:
+        return
+    _check_size(run_needs(case, _nodes(case)), output)
+    problem = effort_problem(case, run_effort(case))
+    if problem:
+        raise SolverError(problem)
+
+
+def check_modes(case: Case, output: Path, force: bool = False) -> None:
+    """Refuse implausible material, shaft or bearings (CaseError); unless ``force``, a modal analysis that
+    does not fit in RAM or on disk (CaseError)."""
+    problem = implausible(case)
+    if problem:
+        raise CaseError(problem)
+    if not force:
+        _check_size(modes_needs(case, _nodes(case)), output)
