@@ -8,7 +8,6 @@ except PackageNotFoundError:  # running from a source tree that is not installed
     __version__ = "0.0.0+unknown"
 
 
-
 def use_single_threaded_blas() -> None:
     """Default the BLAS/OpenMP thread counts to 1 (set before numpy loads; explicit settings win).
 
@@ -23,4 +22,13 @@ def use_single_threaded_blas() -> None:
         os.environ.setdefault(name, "1")
 
 
-__all__ = ["__version__", "use_single_threaded_blas"]
+def __getattr__(name: str):
+    """``open_run`` on first use, so that importing rotorsweep loads neither numpy nor xarray."""
+    if name == "open_run":
+        from .xarray_io import open_run
+
+        return open_run
+    raise AttributeError(f"module 'rotorsweep' has no attribute {name!r}")
+
+
+__all__ = ["__version__", "open_run", "use_single_threaded_blas"]

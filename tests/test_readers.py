@@ -2,6 +2,8 @@
 user text (titles) is shown as written; the verdict table fits in 80 columns."""
 
 import shutil
+import subprocess
+import sys
 from pathlib import Path
 
 import h5py
@@ -348,3 +350,57 @@ def test_one_more_column_still_fits_80_columns(monkeypatch):
     monkeypatch.setattr("rotorsweep.report.VERDICT_COLUMNS", (*VERDICT_COLUMNS, load))
     text = rendered(verdict_table(verdict(4)))
     assert "…" not in text and "12345.6" in text and "(N)" in text
+
+
+# --- xarray ------------------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="session")
+def judged(tmp_path_factory) -> Path:
+    """A short run that starts just below the first critical speed (166.2 rad/s), so it is judged."""
+    path = tmp_path_factory.mktemp("judged") / "judged.h5"
+    run_case(load_case(PAPER, [*SHORT, "drive.initial_speed=160"]), path)
+    return path
+
+
+def test_open_run_puts_coordinates_on_every_group(judged):
+    from rotorsweep import open_run
+
+    with open_run(judged) as tree, h5py.File(judged) as f:
+        for node in tree.subtree:
+            dataset = node.to_dataset()
+            assert set(dataset.dims) <= set(dataset.coords), (node.path, dataset.dims)
+        assert tree["response/u"].dims == ("time", "node")
+        np.testing.assert_array_equal(tree["response"]["time"], f["time"][()])
+        np.testing.assert_array_equal(tree["nodes"]["node"], f["node"][()])
+        assert tree["verdict/peak_amplitude"].dims == ("critical",) and tree["verdict"]["critical"].values.tolist() == [1]
+        assert tree["verdict/peak_amplitude"].attrs["units"] == "m"
+        np.testing.assert_array_equal(tree["critical_speeds"]["forward"], f["critical_speeds/forward"][()])
+
+
+def test_open_run_keeps_a_critical_dimension_scale_of_the_file(judged, tmp_path):
+    from rotorsweep import open_run
+
+    path = tmp_path / "scaled.h5"
+    shutil.copy(judged, path)
+    with h5py.File(path, "a") as f:
+        g = f["verdict"]
+        dataset(g, "critical", g["index"][()] * 10, "1", ("critical",))
+        for name in g:
+            if name != "critical":
+                g[name].dims[0].attach_scale(g["critical"])
+    with open_run(path) as tree:
+        assert tree["verdict"]["critical"].values.tolist() == [10]
+
+
+def test_open_run_refuses_other_files(good):
+    from rotorsweep import open_run
+
+    with pytest.raises(FileKindError, match="not a rotorsweep run file: it is a 'modes' file"):
+        open_run(good["modes"])
+
+
+def test_importing_rotorsweep_loads_neither_numpy_nor_xarray():
+    code = "import sys, rotorsweep; print(sorted({'numpy', 'xarray'} & set(sys.modules))); rotorsweep.open_run"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "[]"
