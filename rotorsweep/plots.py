@@ -23,7 +23,13 @@ from .fem import DOFS_PER_NODE, U, V
 from .h5io import as_array, read_string_attr
 from .modes_io import RPM_PER_RAD_S, read_modes
 from .readers import FileKindError, case_title, open_result, peek_kind, require_samples
-from .waterfall import ORDERS, read_signal, read_waterfall, waterfall_from_run
+from .waterfall import (
+    ORDERS,
+    read_signal,
+    read_waterfall,
+    waterfall_from_run,
+    waterfall_source,
+)
 
 OKABE_ITO = ("#0072B2", "#D55E00", "#009E73", "#E69F00", "#CC79A7", "#56B4E9", "#000000", "#F0E442")
 """Colour-blind-safe line colours (Okabe & Ito), in the order they are used."""
@@ -369,8 +375,7 @@ def plot_waterfall(file: str | Path, node: int | None = None, dof: str | None = 
         result = read_waterfall(path)
         if node is not None or dof is not None:
             raise CaseError(f"--node and --dof apply to a run file; {path} is a computed waterfall")
-        with open_result(path, kind) as f:
-            node, dof = int(f.attrs["node"]), read_string_attr(f, "dof")
+        node, dof = waterfall_source(path)
     fig, (ax,) = _figure(_title([_case(path, kind)]))
     from matplotlib import colormaps
     from matplotlib.colors import LogNorm

@@ -17,19 +17,20 @@ import h5py
 from .errors import CaseError
 from .h5io import read_string_attr
 
-LAYOUTS: dict[str, tuple[str, ...]] = {
-    "run": (
-        "time", "nodes/z", "spin/angle", "spin/speed", "response/u", "response/v", "response/phi", "response/theta",
-    ),
-    "modes": (
-        "natural_frequencies", "nodes/z", "campbell/speed", "campbell/frequency", "campbell/damping_ratio",
-        "campbell/whirl", "critical_speeds/speed", "critical_speeds/whirl", "critical_speeds/damping_ratio",
-        "critical_speeds/rest_frequency",
-    ),
-    "waterfall": ("speed", "frequency", "amplitude"),
-    "boundary": ("vary", "threshold", "bracket_low", "bracket_high", "fit/linear", "fit/cubic"),
+_SERIES = {"spin/angle": ("time",), "spin/speed": ("time",)}
+_RESPONSE = {f"response/{name}": ("time", "node") for name in ("u", "v", "phi", "theta")}
+_CAMPBELL = {f"campbell/{name}": ("speed", "mode") for name in ("frequency", "damping_ratio", "whirl")}
+_CRITICALS = {f"critical_speeds/{name}": ("critical",) for name in ("speed", "whirl", "damping_ratio", "rest_frequency")}
+LAYOUTS: dict[str, dict[str, tuple[str | int, ...]]] = {
+    "run": {"time": ("time",), "nodes/z": ("node",), **_SERIES, **_RESPONSE},
+    "modes": {"natural_frequencies": ("mode",), "nodes/z": ("node",), "campbell/speed": ("speed",), **_CAMPBELL,
+              **_CRITICALS},
+    "waterfall": {"speed": ("speed",), "frequency": ("frequency",), "amplitude": ("speed", "frequency")},
+    "boundary": {**{name: ("vary",) for name in ("vary", "threshold", "bracket_low", "bracket_high")},
+                 "fit/linear": (2,), "fit/cubic": (4,)},
 }
-"""Numeric datasets that every file of a kind holds; the ``kind`` root attribute names the kind."""
+"""The numeric datasets that every file of a kind holds, with their dimensions: a name is a length shared
+by every dataset that names it, a number a fixed length.  The ``kind`` root attribute names the kind."""
 ROOT_ATTRS = {"run": ("case",), "modes": ("case",), "waterfall": ("case", "node", "dof"),
               "boundary": ("case", "critical", "vary_key", "search_key")}
 """Root attributes that every file of a kind holds."""
@@ -51,16 +52,17 @@ def _missing_part(f: h5py.File, kind: str, attrs: tuple[str, ...]) -> str | None
     for name in ROOT_ATTRS[kind] + attrs:
         if name not in f.attrs:
             return f"no root attribute {name!r}"
-    for name in LAYOUTS[kind]:
+    lengths: dict[str | int, int] = {}
+    for name, dims in LAYOUTS[kind].items():
         item = f.get(name)
         if not isinstance(item, h5py.Dataset) or item.dtype.kind not in "biuf":
             return f"no numeric dataset {name!r}"
-    if kind == "run":
-        samples, nodes = f["time"].shape[0], f["nodes/z"].shape[0]
-        for name in LAYOUTS["run"][2:]:
-            shape = f[name].shape
-            if shape[0] != samples or (name.startswith("response/") and shape[1:] != (nodes,)):
-                return f"{name!r} has shape {shape}, expected ({samples}{', ' + str(nodes) if len(shape) > 1 else ''})"
+        if len(item.shape) == len(dims):
+            for dim, length in zip(dims, item.shape):
+                lengths.setdefault(dim, dim if isinstance(dim, int) else length)
+        expected = tuple(lengths.get(dim, "?") for dim in dims)
+        if item.shape != expected:
+            return f"{name!r} has shape {item.shape}, expected {expected} ({', '.join(map(str, dims))})"
     return None
 
 

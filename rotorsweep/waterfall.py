@@ -27,7 +27,7 @@ import numpy as np
 
 from .errors import CaseError
 from .h5io import as_array, atomic_h5, dataset, read_string_attr, string_attr
-from .readers import open_result, require_samples
+from .readers import FileKindError, open_result, require_samples
 from .results import RESPONSE_UNITS
 
 KIND = "waterfall"
@@ -165,6 +165,16 @@ def read_waterfall(path: str | Path) -> Waterfall:
     """Read a file written by :func:`write_waterfall`."""
     with open_result(path, KIND) as f:
         return Waterfall(as_array(f["speed"]), as_array(f["frequency"]), as_array(f["amplitude"]))
+
+
+def waterfall_source(path: str | Path) -> tuple[int, str]:
+    """The ``node`` (1-based) and ``dof`` of a file written by :func:`write_waterfall`."""
+    with open_result(path, KIND) as f:
+        node, dof = f.attrs["node"], read_string_attr(f, "dof")
+    if not (np.ndim(node) == 0 and np.issubdtype(np.asarray(node).dtype, np.integer) and dof in DOFS):
+        raise FileKindError(f"{path}: damaged waterfall file: node = {node!r}, dof = {dof!r} (expected a node number "
+                            f"and one of {', '.join(DOFS)})")
+    return int(node), dof
 
 
 def waterfall_from_run(path: str | Path, node: int = 1, dof: str = "whirl", bands: int = 40) -> Waterfall:

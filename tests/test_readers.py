@@ -4,6 +4,7 @@ user text (titles) is shown as written; the verdict table fits in 80 columns."""
 import shutil
 import subprocess
 import sys
+from collections.abc import Callable
 from pathlib import Path
 
 import h5py
@@ -172,6 +173,41 @@ def test_a_damaged_verdict_group_is_one_line(good, tmp_path, reader):
     assert_one_error_line(invoke(reader, path, tmp_path), path, "damaged run file")
 
 
+def _edited(kind: str, edit):
+    def make(path: Path, good: dict) -> None:
+        shutil.copy(good[kind], path)
+        with h5py.File(path, "a") as f:
+            edit(f)
+
+    return make
+
+
+def _replace(name: str, data) -> Callable[[h5py.File], None]:
+    def edit(f: h5py.File) -> None:
+        del f[name]
+        f[name] = data
+
+    return edit
+
+
+DAMAGED = {
+    "waterfall dof": ("waterfall", _edited("waterfall", lambda f: f.attrs.modify("dof", "sideways")), "dof = 'sideways'"),
+    "waterfall amplitude": ("waterfall", _edited("waterfall", _replace("amplitude", np.zeros((2, 2)))),
+                            "'amplitude' has shape (2, 2)"),
+    "campbell frequency": ("campbell", _edited("modes", _replace("campbell/frequency", np.zeros(3))),
+                           "'campbell/frequency' has shape (3,)"),
+    "modes shape": ("modes", _edited("modes", lambda f: f.__delitem__("critical_speeds/mode_shape_real")),
+                    "damaged modes file"),
+}
+
+
+@pytest.mark.parametrize("kind, make, fragment", DAMAGED.values(), ids=DAMAGED.keys())
+def test_damaged_modes_and_waterfall_files_are_one_line(good, tmp_path, kind, make, fragment):
+    path = tmp_path / "bad.h5"
+    make(path, good)
+    assert_one_error_line(invoke(("plot", kind), path, tmp_path), path, fragment)
+
+
 @pytest.mark.parametrize(
     "make, fragment",
     [
@@ -180,7 +216,7 @@ def test_a_damaged_verdict_group_is_one_line(good, tmp_path, reader):
         (_foreign, "not a rotorsweep run file: it is an HDF5 file that rotorsweep did not write"),
         (_unknown_kind, "it is a 'spreadsheet' file"),
         (_run_without_a_series, "damaged run file: no numeric dataset 'response/theta'"),
-        (_ragged_run, "damaged run file: 'spin/speed' has shape (3,), expected (101)"),
+        (_ragged_run, "damaged run file: 'spin/speed' has shape (3,), expected (101,) (time)"),
     ],
 )
 def test_the_message_says_what_is_wrong(good, tmp_path, make, fragment):
