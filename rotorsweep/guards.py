@@ -283,8 +283,8 @@ def run_effort(case: Case) -> Effort:
     search = 1.25 * top * (1 + case.verdict.band) + 1.0
     basis = modal_basis(model, CRITICAL_BASIS_RATIO * search, min_modes=CRITICAL_BASIS_MODES)
     formulation = choose_formulation(case, model, top, basis)
-    fastest = fastest_eigenvalue(formulation.dynamics)
     explicit = formulation.integrator in EXPLICIT
+    fastest = fastest_eigenvalue(formulation.dynamics) if explicit else math.nan
     steps = step_estimate(revolutions, case.run.duration, fastest, explicit)
     return Effort(revolutions, fastest, steps, formulation.integrator)
 
