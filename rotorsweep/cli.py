@@ -150,13 +150,15 @@ def run(
 
     from rotorsweep import guards
     from rotorsweep.report import outcome_line, run_progress, verdict_table
-    from rotorsweep.runup import run_case
+    from rotorsweep.runup import plan_run, run_case
 
     loaded = load(case, overrides)
     guards.check_run(loaded, output, force)
+    plan = plan_run(loaded)
+    guards.check_run_effort(loaded, plan, force)
     signal.signal(signal.SIGTERM, signal.default_int_handler)  # a killed batch job still leaves its file
     with run_progress(loaded.run.duration, enabled=not (quiet or as_json)) as progress:
-        summary = run_case(loaded, output, progress)
+        summary = run_case(loaded, output, progress, plan)
     if as_json:
         typer.echo(json.dumps(summary.as_json()))
     elif not quiet:

@@ -38,12 +38,11 @@ CHUNK_DOUBLES_PER_DOF = 10
 """Floats per DOF and sample of one chunk: solver output, nodal response and derived series (3.7 kB/sample
 measured at 44 DOFs)."""
 CHUNK_DOUBLES_PER_SAMPLE = 50
-GRID_BYTES_PER_SAMPLE = 16
-"""The sample times of the whole run, held as an array and as solve_ivp's evaluation times."""
 FILE_CHUNK_ROWS = 4096
 """Most samples in one HDF5 chunk of a run file; the file holds whole chunks (rotorsweep.results.RunWriter)."""
-SCALAR_SERIES = 8
-"""Series of one float per sample in a run file: time, spin angle and speed, five energies (plus 4 per node)."""
+SCALAR_SERIES = 12
+"""Series of one float per sample in a run file: time, spin angle, speed, drive and load torque, five energies,
+and a controller's commanded torque and limit flag (plus 4 per node and 2 per bearing)."""
 MODES_BYTES_PER_ENTRY = 32
 """Bytes per entry of the (2 n_dofs)^2 state matrix at each Campbell speed (batched eig; 26-28 measured)."""
 STEPS_PER_REVOLUTION = 4.0
@@ -93,10 +92,10 @@ def run_needs(case: Case, nodes: int) -> list[Need]:
     elements = f"shaft.elements = {case.shaft.total_elements} ({dofs} DOFs)"
     needs = [
         Need("RAM", RUN_DENSE_MATRICES * dofs**2 * DOUBLE, elements),
-        Need("RAM", GRID_BYTES_PER_SAMPLE * samples, f"{rate} ({samples:.3g} samples)"),
         Need("RAM", chunk * (CHUNK_DOUBLES_PER_DOF * dofs + CHUNK_DOUBLES_PER_SAMPLE) * DOUBLE,
              f"run.chunk = {run.chunk:g} s at run.output_rate = {run.output_rate:g} samples/s ({chunk:.3g} samples)"),
-        Need("disk", stored * (SCALAR_SERIES + dofs) * DOUBLE, f"{rate} ({samples:.3g} samples of {nodes} nodes)"),
+        Need("disk", stored * (SCALAR_SERIES + dofs + 2 * len(case.bearing)) * DOUBLE,
+             f"{rate} ({samples:.3g} samples of {nodes} nodes)"),
     ]
     if run.method == "full":
         needs.append(Need("RAM", FULL_STATE_MATRICES * (2 * dofs) ** 2 * DOUBLE, f'{elements} with run.method = "full"'))
@@ -263,29 +262,13 @@ class Effort:
     integrator: str
 
 
-def run_effort(case: Case) -> Effort:
-    """The effort of the case's run-up, set up as :func:`rotorsweep.runup.run_case` does (model, nominal
-    spin, modal basis); the modes are not computed when the revolutions alone are too many."""
-    from .drive import drive_from_case
-    from .dynamics import modal_basis
-    from .model import build_model
-    from .runup import CRITICAL_BASIS_MODES, CRITICAL_BASIS_RATIO, choose_formulation
-
-    model = build_model(case)
-    time = np.linspace(0.0, case.run.duration, 201)
-    law = drive_from_case(case, model.polar_inertia)
-    with np.errstate(all="ignore"):
-        nominal = np.abs(law.nominal_speed(time, model.polar_inertia, case.drive.load_torque))
-    revolutions = float(np.trapezoid(nominal, time) / (2 * np.pi))
-    if not STEPS_PER_REVOLUTION * revolutions <= MAX_STEPS:
-        return Effort(revolutions, math.nan, STEPS_PER_REVOLUTION * revolutions, case.run.integrator)
-    top = float(nominal.max())
-    search = 1.25 * top * (1 + case.verdict.band) + 1.0
-    basis = modal_basis(model, CRITICAL_BASIS_RATIO * search, min_modes=CRITICAL_BASIS_MODES)
-    formulation = choose_formulation(case, model, top, basis)
+def run_effort(plan) -> Effort:
+    """The effort of a planned run-up (:func:`rotorsweep.runup.plan_run`): its nominal spin and kept modes."""
+    formulation = plan.formulation
+    revolutions = float(np.trapezoid(np.abs(plan.nominal), plan.times) / (2 * np.pi))
     explicit = formulation.integrator in EXPLICIT
     fastest = fastest_eigenvalue(formulation.dynamics) if explicit else math.nan
-    steps = step_estimate(revolutions, case.run.duration, fastest, explicit)
+    steps = step_estimate(revolutions, float(plan.times[-1]), fastest, explicit)
     return Effort(revolutions, fastest, steps, formulation.integrator)
 
 
@@ -314,14 +297,17 @@ def _nodes(case: Case) -> int:
 
 def check_run(case: Case, output: Path, force: bool = False) -> None:
     """Refuse an implausible unbalance (CaseError); unless ``force``, a run that does not fit in RAM or on
-    disk (CaseError) or would take too many steps (SolverError)."""
+    disk (CaseError)."""
     problem = implausible(case) or unbalance_problem(case)
     if problem:
         raise CaseError(problem)
-    if force:
-        return
-    _check_size(run_needs(case, _nodes(case)), output)
-    problem = effort_problem(case, run_effort(case))
+    if not force:
+        _check_size(run_needs(case, _nodes(case)), output)
+
+
+def check_run_effort(case: Case, plan, force: bool = False) -> None:
+    """Unless ``force``, refuse a planned run-up that would take too many steps (SolverError)."""
+    problem = None if force else effort_problem(case, run_effort(plan))
     if problem:
         raise SolverError(problem)
 

@@ -69,7 +69,7 @@ def _state(verdict: Verdict, k: int) -> Text:
 
 
 VERDICT_COLUMNS = (
-    Column("#", "", lambda v, k: str(v.index[k])),
+    Column("#", "", lambda v, k: f"{v.index[k]}{'↓' if v.direction[k] < 0 else ''}"),
     Column("speed", "rad/s", lambda v, k: f"{v.criticals[k]:.2f}"),
     Column("speed", "rpm", lambda v, k: f"{v.criticals[k] * RPM_PER_RAD_S:.0f}", detail=True),
     Column("verdict", "", _state),
@@ -78,8 +78,10 @@ VERDICT_COLUMNS = (
     Column("node", "", lambda v, k: str(int(v.peak_node[k])) if v.peak_node[k] > 0 else "-"),
     Column("peak at", "s", lambda v, k: _fmt(v.peak_time[k], ".3f"), detail=True),
     Column("peak at", "rad/s", lambda v, k: _fmt(v.peak_speed[k], ".1f")),
+    Column("bearing", "N", lambda v, k: _fmt(v.peak_bearing_load[k], ".1f")),
 )
-"""The verdict table's columns, in order; a unit is written below its name."""
+"""The verdict table's columns, in order; a unit is written below its name.  A passage met going down
+(after a trip) has its number marked ``↓``."""
 
 
 def verdict_table(verdict: Verdict, title: str = "", all_columns: bool = False) -> Table:
@@ -98,7 +100,7 @@ def verdict_table(verdict: Verdict, title: str = "", all_columns: bool = False) 
 
 def outcome_line(outcome: str, final_speed: float | None, captured_speed: float | None = None) -> Text:
     """One line: the outcome and the final spin speed."""
-    colour = {"passed": "green", "captured": "red", "incomplete": "yellow"}.get(outcome, "magenta")
+    colour = {"passed": "green", "captured": "red", "incomplete": "yellow", "stopped": "cyan"}.get(outcome, "magenta")
     text = Text.assemble("outcome: ", (outcome, f"bold {colour}"))
     if final_speed is not None:
         text.append(f"   final spin speed {final_speed:.2f} rad/s ({final_speed * RPM_PER_RAD_S:.0f} rpm)")
@@ -115,6 +117,9 @@ def show_run(run: RunFile, console: Console, all_columns: bool = False) -> None:
             f"wall time {float(run.attrs.get('wall_time', float('nan'))):.2f} s"
         )
     )
+    if "completeness" in run.attrs and run.attrs.get("method") == "modal":
+        console.print(Text(f"{run.attrs['modes_kept']} modes kept; linear steady response complete within "
+                           f"{float(run.attrs['completeness']):.1e} of the largest orbit (docs/model.md, sect. 9)"))
     if run.verdict is not None:
         console.print(verdict_table(run.verdict, all_columns=all_columns))
     console.print(outcome_line(run.outcome, run.verdict.final_speed if run.verdict else None))

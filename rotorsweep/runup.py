@@ -26,13 +26,13 @@ from .drive import DriveLaw, SpinLoad, drive_from_case, load_from_case
 from .dynamics import RotorDynamics, reduce
 from .errors import SolverError
 from .h5io import atomic_h5, string_attr
-from .modal import critical_speeds, modes_below
+from .modal import CriticalSpeeds, critical_speeds, modes_below
 from .fem import DOFS_PER_NODE, PHI, THETA, U, V
 from .model import Bearings, RotorModel, build_model
 from .reduction import ResidualResponse, complete_basis, modal_basis
 from .results import RunWriter
 from .transient import Chunk, RunupProblem, integrate
-from .verdict import PassageTracker, Verdict, judge, passages_within_reach
+from .verdict import Passage, PassageTracker, Verdict, judge, passages_within_reach
 
 CRITICAL_BASIS_RATIO = 5.0  # critical speeds of a run are found on the modes below this x the search speed
 CRITICAL_BASIS_MODES = 24  # ... and on this many modes at least
@@ -163,20 +163,32 @@ def nominal_speed(model: RotorModel, law: DriveLaw, load: SpinLoad, trip_time: f
     return np.concatenate([c.t for c in chunks]), np.concatenate([c.y[rigid.speed_index] for c in chunks])
 
 
-def run_case(case: Case, output: str | Path, progress: Progress | None = None) -> RunSummary:
-    """Run the case's run-up and write ``output``; the file always exists afterwards.
+@dataclass(frozen=True)
+class RunPlan:
+    """What a run-up needs before its file exists: the steps of :func:`plan_run`, in order.
 
-    A solver failure gives outcome ``failed``; Ctrl-C (KeyboardInterrupt) gives outcome
-    ``interrupted`` and is re-raised once the file is closed.
+    ``times`` (s) and ``nominal`` (rad/s): the rigid rotor's speed; ``criticals``: the linear model's
+    critical speeds up to beyond the run's reach; ``passages``: those the verdict judges.
     """
-    started = time.perf_counter()
+
+    model: RotorModel
+    law: DriveLaw
+    load: SpinLoad
+    times: np.ndarray
+    nominal: np.ndarray
+    criticals: CriticalSpeeds
+    passages: list[Passage]
+    formulation: Formulation
+
+
+def plan_run(case: Case) -> RunPlan:
+    """Model, drive and load, nominal speed, critical speeds and passages, formulation."""
     model = build_model(case)
     law = drive_from_case(case, model.spin_inertia)
     load = load_from_case(case)
     duration, trip = case.run.duration, case.drive.trip_time
     times, nominal = nominal_speed(model, law, load, trip, duration)
-    top = float(nominal.max())
-    low = float(nominal.min())
+    top, low = float(nominal.max()), float(nominal.min())
     search = 1.25 * top * (1 + case.verdict.band) + 1.0
     # on the modes below 5x the search speed (24 at least): within ~3e-6 of the full model's, and
     # independent of the mesh size (the full first-order eigenproblem costs 14 s at 40 elements)
@@ -184,14 +196,27 @@ def run_case(case: Case, output: str | Path, progress: Progress | None = None) -
     found = critical_speeds(model, max_speed=search, basis=basis)
     phases = (trip,) if trip is not None and trip < duration else ()
     passages = passages_within_reach(found.forward, times, nominal, phases)
-
     formulation = choose_formulation(case, model, (low, top), basis)
+    return RunPlan(model, law, load, times, nominal, found, passages, formulation)
+
+
+def run_case(case: Case, output: str | Path, progress: Progress | None = None, plan: RunPlan | None = None) -> RunSummary:
+    """Run the case's run-up (planned by :func:`plan_run` unless ``plan`` is given) and write ``output``;
+    the file always exists afterwards.
+
+    A solver failure gives outcome ``failed``; Ctrl-C (KeyboardInterrupt) gives outcome
+    ``interrupted`` and is re-raised once the file is closed.
+    """
+    started = time.perf_counter()
+    plan = plan_run(case) if plan is None else plan
+    model, law, load, formulation, found = plan.model, plan.law, plan.load, plan.formulation, plan.criticals
+    duration, trip, top = case.run.duration, case.drive.trip_time, float(plan.nominal.max())
     dyn = formulation.dynamics
     problem = RunupProblem(dyn, law, load, trip)
     problem.warm_up()
     basis_scale = float(np.max(np.abs(dyn.basis)))
     atol = problem.absolute_tolerance(case.run.atol, basis_scale, formulation.cutoff or top or 1.0)
-    tracker = PassageTracker(found.forward, passages, case.verdict.band)
+    tracker = PassageTracker(found.forward, plan.passages, case.verdict.band)
     sampler = Sampler(problem, formulation.residual, model.bearings)
     chunk_samples = max(1, int(round(case.run.chunk * case.run.output_rate)))
 

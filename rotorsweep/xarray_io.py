@@ -2,8 +2,8 @@
 
 ``xarray.open_dataset(path, engine="h5netcdf", group="response")`` sees the dimensions of a
 group but not the ``time`` and ``node`` coordinates, which live at the root; a DataTree inherits
-them.  :func:`open_run` also names the dimensions that the file leaves anonymous: ``critical``
-(with the critical's number from ``verdict/index``) in ``verdict``, and ``forward`` and
+them.  :func:`open_run` also names the dimensions that the file leaves anonymous: ``passage`` in
+the ``verdict`` of a file written before it had that dimension scale, and ``forward`` and
 ``backward`` in ``critical_speeds``.  Variables are read lazily; close the tree when done.
 """
 
@@ -29,14 +29,15 @@ def _anonymous(dataset) -> list[str]:
     return [dim for dim in dataset.dims if str(dim).startswith(ANONYMOUS)]
 
 
-def _with_critical(verdict):
-    """The verdict group with its anonymous dimension named ``critical``, numbered by ``index``."""
-    if "critical" in verdict.dims or not _anonymous(verdict):
+def _with_passage(verdict):
+    """The verdict group of a file written before it had a ``passage`` dimension scale, with it named
+    and numbered 1..P."""
+    if "passage" in verdict.dims or not _anonymous(verdict):
         return verdict
     (dim,) = _anonymous(verdict)
-    attrs = {"units": "1", "long_name": "number of the critical among the forward critical speeds (1 = lowest)"}
-    named = verdict.rename_dims({dim: "critical"})
-    return named.assign_coords(critical=("critical", verdict["index"].values, attrs))
+    attrs = {"units": "1", "long_name": "number of the judged passage (a critical speed met in one direction)"}
+    named = verdict.rename_dims({dim: "passage"})
+    return named.assign_coords(passage=("passage", list(range(1, named.sizes["passage"] + 1)), attrs))
 
 
 def _named_criticals(speeds):
@@ -57,7 +58,7 @@ def open_run(path: str | Path):
     with open_result(path, "run"):
         pass
     tree = xr.open_datatree(path, engine="h5netcdf", phony_dims="sort")
-    for name, fix in (("verdict", _with_critical), ("critical_speeds", _named_criticals)):
+    for name, fix in (("verdict", _with_passage), ("critical_speeds", _named_criticals)):
         if name in tree.children:
             tree[name].dataset = fix(tree[name].to_dataset(inherit=False))
     return tree

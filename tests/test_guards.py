@@ -11,6 +11,7 @@ from typer.testing import CliRunner
 
 from rotorsweep import cli, guards
 from rotorsweep.case import load_case
+from rotorsweep.runup import plan_run
 
 ROOT = Path(__file__).resolve().parents[1]
 PAPER = ROOT / "cases" / "paper_table2.toml"
@@ -55,7 +56,7 @@ def test_the_paper_case_fits_a_small_machine():
 @pytest.mark.parametrize(
     "overrides, fragments",
     [
-        (["run.duration=1e9"], ["run.duration = 1e+09 s", "2e+12 samples", "of RAM, 16 GB available"]),
+        (["run.duration=1e9"], ["run.duration = 1e+09 s", "2e+12 samples", "TB of disk"]),
         (["run.output_rate=1e9"], ["run.chunk = 1 s at run.output_rate = 1e+09 samples/s", "TB of RAM"]),
         (["run.output_rate=1e7"], ["run.output_rate = 1e+07 samples/s", "GB of RAM"]),
         (["shaft.elements=1000000"], ["shaft.elements = 1000000 (4000004 DOFs)", "PB of RAM"]),
@@ -93,7 +94,7 @@ def test_too_many_campbell_speeds_are_refused():
 
 def test_cli_refuses_an_oversized_run_and_modes_in_one_line(tmp_path):
     out = tmp_path / "run.h5"
-    assert_one_error_line(invoke("run", PAPER, "--set", "run.duration=1e9", "-o", out), 2, "run.duration", "RAM")
+    assert_one_error_line(invoke("run", PAPER, "--set", "run.duration=1e9", "-o", out), 2, "run.duration", "disk")
     assert_one_error_line(invoke("modes", PAPER, "--set", "modes.speeds=1000000", "-o", out), 2, "modes.speeds")
     assert not out.exists()
 
@@ -122,7 +123,7 @@ def test_the_step_estimate_is_near_the_steps_taken(tmp_path):
     assert invoke("run", PAPER, "--set", "run.duration=2", "--set", "drive.initial_speed=500", "-o", out, "-q").exit_code == 0
     with h5py.File(out) as f:
         steps = f.attrs["nfev"] / 12
-    estimate = guards.run_effort(paper("run.duration=2", "drive.initial_speed=500")).steps
+    estimate = guards.run_effort(plan_run(paper("run.duration=2", "drive.initial_speed=500"))).steps
     assert steps / 1.5 < estimate < steps * 1.5, (estimate, steps)
 
 
@@ -131,7 +132,7 @@ def test_the_step_estimate_is_near_the_steps_taken(tmp_path):
     [
         (["drive.torque=1e9"], "spin revolutions in run.duration = 30 s"),
         (["drive.initial_speed=1e9"], "spin revolutions"),
-        (["bearing.0.cxx=1e12"], 'the fastest kept mode (|eigenvalue| 1.2e+12 1/s'),
+        (["bearing.0.cxx=1e12"], "e+12 1/s, from the bearing stiffness or damping"),
         (["bearing.0.cxx=1e12"], 'use run.method = "full"'),
     ],
 )

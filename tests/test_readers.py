@@ -358,9 +358,11 @@ def verdict(count: int = 3) -> Verdict:
     """A verdict with wide values: 4-digit speeds, a capture and a criticial not passed."""
     rows = np.arange(count)
     return Verdict(
-        outcome="captured", index=rows + 1, criticals=np.array([166.2, 304.1, 1054.31, 2733.4])[rows],
+        outcome="captured", index=rows + 1, direction=np.where(rows == 3, -1, 1),
+        criticals=np.array([166.2, 304.1, 1054.31, 2733.4])[rows],
         passed=rows == 0, passage_time=np.where(rows == 0, 12.345, np.nan), peak_amplitude=np.full(count, 2.9e-3),
         peak_node=np.full(count, 12), peak_time=np.full(count, 29.9), peak_speed=np.full(count, 1054.3),
+        peak_bearing_load=np.full(count, 1234.5), peak_bearing=np.full(count, 2),
         captured_index=2, captured_speed=303.9, final_speed=303.9, spin_acceleration=0.0, nominal_acceleration=1.0,
     )
 
@@ -378,14 +380,15 @@ def test_verdict_table_fits_80_columns_with_units_below_the_names(all_columns):
     for unit in ("(rad/s)", "(s)", "(mm)") + (("(rpm)",) if all_columns else ()):
         assert unit in text
     assert ("(rpm)" in text) == all_columns
-    assert all(word in text for word in ("passed", "captured", "not passed", "1054.31"))
+    assert all(word in text for word in ("passed", "captured", "not", "1054.31", "1234.5", "(N)", "4↓"))
+    assert ("not passed" in text) != all_columns  # with every column, the two words wrap onto two lines
 
 
 def test_one_more_column_still_fits_80_columns(monkeypatch):
-    load = Column("bearing load", "N", lambda v, k: "12345.6")
-    monkeypatch.setattr("rotorsweep.report.VERDICT_COLUMNS", (*VERDICT_COLUMNS, load))
+    extra = Column("margin", "%", lambda v, k: "12345.6")
+    monkeypatch.setattr("rotorsweep.report.VERDICT_COLUMNS", (*VERDICT_COLUMNS, extra))
     text = rendered(verdict_table(verdict(4)))
-    assert "…" not in text and "12345.6" in text and "(N)" in text
+    assert "…" not in text and "12345.6" in text and "(%)" in text
 
 
 # --- xarray ------------------------------------------------------------------------------------
@@ -409,24 +412,29 @@ def test_open_run_puts_coordinates_on_every_group(judged):
         assert tree["response/u"].dims == ("time", "node")
         np.testing.assert_array_equal(tree["response"]["time"], f["time"][()])
         np.testing.assert_array_equal(tree["nodes"]["node"], f["node"][()])
-        assert tree["verdict/peak_amplitude"].dims == ("critical",) and tree["verdict"]["critical"].values.tolist() == [1]
+        assert tree["verdict/peak_amplitude"].dims == ("passage",) and tree["verdict"]["passage"].values.tolist() == [1]
         assert tree["verdict/peak_amplitude"].attrs["units"] == "m"
         np.testing.assert_array_equal(tree["critical_speeds"]["forward"], f["critical_speeds/forward"][()])
 
 
-def test_open_run_keeps_a_critical_dimension_scale_of_the_file(judged, tmp_path):
+def test_open_run_names_the_passage_dimension_of_an_older_file(judged, tmp_path):
+    """A verdict group without the ``passage`` dimension scale (files before it) gets one, numbered 1..P."""
     from rotorsweep import open_run
 
-    path = tmp_path / "scaled.h5"
+    path = tmp_path / "older.h5"
     shutil.copy(judged, path)
     with h5py.File(path, "a") as f:
-        g = f["verdict"]
-        dataset(g, "critical", g["index"][()] * 10, "1", ("critical",))
-        for name in g:
-            if name != "critical":
-                g[name].dims[0].attach_scale(g["critical"])
+        old = {name: (f["verdict"][name][()], dict(f["verdict"][name].attrs)) for name in f["verdict"]}
+        attrs = dict(f["verdict"].attrs)
+        del f["verdict"]
+        g = f.create_group("verdict")
+        g.attrs.update(attrs)
+        for name, (data, ds_attrs) in old.items():
+            if name != "passage":
+                g.create_dataset(name, data=data).attrs.update({k: v for k, v in ds_attrs.items() if k == "units"})
     with open_run(path) as tree:
-        assert tree["verdict"]["critical"].values.tolist() == [10]
+        assert tree["verdict/peak_amplitude"].dims == ("passage",)
+        assert tree["verdict"]["passage"].values.tolist() == [1]
 
 
 def test_open_run_refuses_other_files(good):

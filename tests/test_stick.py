@@ -66,6 +66,7 @@ class RisingTorque:
     initial_speed: float = 0.0
     prescribed: bool = False
     states: int = 0
+    breaks: tuple[float, ...] = ()
 
     def torque(self, t: float, speed: float) -> float:
         return self.rate * t
