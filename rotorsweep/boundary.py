@@ -38,6 +38,7 @@ from .sweep import (
     read_base,
     resolve_point,
     run_point,
+    study_directory,
     unique_files,
     value_text,
     write_csv,
@@ -316,19 +317,18 @@ def run_boundary(
     study: BoundaryStudy, directory: str | Path, runner: Runner, progress: ProgressCallback | None = None
 ) -> BoundaryResult:
     """Run every search to its tolerance and write ``boundary.csv`` and ``boundary.h5`` in ``directory``."""
-    directory = Path(directory).resolve()
-    directory.mkdir(parents=True, exist_ok=True)
-    state = _Bisections(study, directory, runner)
-    for i in range(len(study.values)):
-        state.advance(i)
-    if progress is not None:
-        progress(*state.progress())
-    for (i, value), row, error in runner.completed():
-        state.finish(i, value, row if error is None else empty_row("failed", error))
+    with study_directory(directory) as directory:
+        state = _Bisections(study, directory, runner)
+        for i in range(len(study.values)):
+            state.advance(i)
         if progress is not None:
             progress(*state.progress())
-    result = BoundaryResult(study, directory, tuple(state.searches), state.runs, state.reused)
-    write_boundary(directory, result)
+        for (i, value), row, error in runner.completed():
+            state.finish(i, value, row if error is None else empty_row("failed", error))
+            if progress is not None:
+                progress(*state.progress())
+        result = BoundaryResult(study, directory, tuple(state.searches), state.runs, state.reused)
+        write_boundary(directory, result)
     return result
 
 

@@ -1,32 +1,87 @@
 """Command-line interface. Thin: it loads cases, calls the core and reports errors as exit codes.
 
 A new command is a function decorated with :func:`command`, taking ``CaseArg`` and ``SetOption``
-parameters and calling :func:`load`; a :class:`CaseError` then exits with ``EXIT_INVALID``
-and a :class:`SolverError` with ``EXIT_SOLVER``, each as one ``error: ...`` line on stderr.
+parameters and calling :func:`load`; a :class:`CaseError` or :class:`OutputError` then exits
+with ``EXIT_INVALID``, a :class:`SolverError` with ``EXIT_SOLVER`` and a failed write with
+``EXIT_OUTPUT``, each as one ``error: ...`` line on stderr (and, under ``--json``, a JSON
+object on stdout).  A command that writes checks its output path with
+:func:`~rotorsweep.h5io.check_output_file` (or ``check_output_dir``) before any work.
 """
 
-from rotorsweep import use_single_threaded_blas
+from rotorsweep import interrupts
+
+interrupts.install(hold=True)  # first of all: SIGINT and SIGTERM wait for the command, then stop it
+
+from rotorsweep import use_single_threaded_blas  # noqa: E402
 
 use_single_threaded_blas()  # before numpy loads
 
-import functools  # noqa: E402
+import contextvars  # noqa: E402
+import functools
+import json
+import os
+import sys
 from collections.abc import Callable
 from pathlib import Path
-from typing import Annotated, NoReturn, TypeVar
+from typing import Annotated, Any, NoReturn, TypeVar
 
 import typer
+import typer.core
 from rich.console import Console
 
 from rotorsweep import __version__
 from rotorsweep.case import Case, case_to_toml, load_case
-from rotorsweep.errors import CaseError, SolverError
+from rotorsweep.errors import CaseError, OutputError, OutputWriteError, SolverError
+from rotorsweep.executors import quiet_warnings
+
+quiet_warnings()
 
 EXIT_OK = 0
 EXIT_INVALID = 2
 EXIT_SOLVER = 3
+EXIT_OUTPUT = 4
 EXIT_INTERRUPTED = 130
+MESSAGE_LIMIT = 1000  # characters of an error line; longer messages are shortened
+
+_json_errors = contextvars.ContextVar("json_errors", default=False)  # the running command has --json
+
+
+# typer >= 0.25 vendors its own click, so click's classes are reached through typer's objects only
+
+
+def _flags_without_type(params: list[Any]) -> list[Any]:
+    """Flags take no value: an empty metavar keeps typer's help from showing ``<bool>`` after them."""
+    for param in params:
+        if getattr(param, "is_flag", False) and param.metavar is None:
+            param.metavar = ""
+    return params
+
+
+class Command(typer.core.TyperCommand):
+    """A command whose help shows flags without a type, and whose usage errors under ``--json`` are JSON too."""
+
+    def get_params(self, ctx: Any) -> list[Any]:
+        return _flags_without_type(super().get_params(ctx))
+
+    def parse_args(self, ctx: Any, args: list[str]) -> list[str]:
+        as_json = "--json" in args
+        try:
+            return super().parse_args(ctx, args)
+        except Exception as exc:  # click's UsageError: shown by typer on stderr, exit 2
+            if as_json and hasattr(exc, "format_message"):
+                typer.echo(json.dumps(error_object(exc.format_message(), getattr(exc, "exit_code", EXIT_INVALID))))
+            raise
+
+
+class Group(typer.core.TyperGroup):
+    """The command group, with flags shown without a type."""
+
+    def get_params(self, ctx: Any) -> list[Any]:
+        return _flags_without_type(super().get_params(ctx))
+
 
 app = typer.Typer(
+    cls=Group,
     no_args_is_help=True,
     add_completion=False,
     pretty_exceptions_enable=False,
@@ -46,10 +101,41 @@ SetOption = Annotated[
 F = TypeVar("F", bound=Callable[..., object])
 
 
-def fail(message: str, code: int) -> NoReturn:
-    """Print ``error: message`` in red on stderr and exit with ``code``."""
-    Console(stderr=True).print(f"error: {message}", style="red", markup=False, highlight=False, soft_wrap=True)
+def shorten(message: str, limit: int = MESSAGE_LIMIT) -> str:
+    """``message``, or its first ``limit`` characters and a note that it was shortened."""
+    if len(message) <= limit:
+        return message
+    return f"{message[:limit]}... (shortened; {len(message)} characters in all)"
+
+
+def error_object(message: str, code: int, details: dict | None = None) -> dict:
+    """What ``--json`` prints on stdout for an error: ``details`` (if any), the message and the exit code."""
+    return {**(details or {}), "error": shorten(message), "exit_code": code}
+
+
+def report(message: str, code: int, details: dict | None = None) -> None:
+    """Print ``error: message`` in red on stderr, and its JSON object on stdout under ``--json``."""
+    Console(stderr=True).print(f"error: {shorten(message)}", style="red", markup=False, highlight=False, soft_wrap=True)
+    if _json_errors.get():
+        typer.echo(json.dumps(error_object(message, code, details)))
+
+
+def fail(message: str, code: int, details: dict | None = None) -> NoReturn:
+    """:func:`report` the error and exit with ``code``."""
+    report(message, code, details)
     raise typer.Exit(code)
+
+
+def fail_write(message: str) -> NoReturn:
+    """Report a failed write and exit; at once (``os._exit``) if HDF5 holds a file it would crash closing."""
+    from rotorsweep.h5io import unclosable_files
+
+    report(message, EXIT_OUTPUT)
+    if unclosable_files():
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(EXIT_OUTPUT)
+    raise typer.Exit(EXIT_OUTPUT)
 
 
 def load(path: Path, overrides: list[str] | None) -> Case:
@@ -63,16 +149,26 @@ def command(name: str | None = None, **options: object) -> Callable[[F], F]:
     def register(func: F) -> F:
         @functools.wraps(func)
         def guarded(*args: object, **kwargs: object) -> object:
+            _json_errors.set(bool(kwargs.get("as_json")))
             try:
+                interrupts.start()
                 return func(*args, **kwargs)
-            except CaseError as exc:
+            except (CaseError, OutputError) as exc:
                 fail(str(exc), EXIT_INVALID)
             except SolverError as exc:
                 fail(str(exc), EXIT_SOLVER)
+            except OutputWriteError as exc:
+                fail_write(str(exc))
+            except OSError as exc:  # writing a CSV or figure failed (disk full, permissions)
+                fail(str(exc), EXIT_OUTPUT)
             except KeyboardInterrupt:
                 fail("interrupted", EXIT_INTERRUPTED)
+            except Exception as exc:  # a bug: the traceback follows on stderr, exit 1
+                if _json_errors.get():
+                    typer.echo(json.dumps(error_object(f"internal error: {type(exc).__name__}: {exc}", 1)))
+                raise
 
-        app.command(name, **options)(guarded)
+        app.command(name, cls=Command, **options)(guarded)
         return func
 
     return register
@@ -109,13 +205,13 @@ def modes(
     overrides: SetOption = None,
 ) -> None:
     """Natural frequencies, Campbell diagram and critical speeds (up to modes.max_speed) of the linear rotor."""
-    import json
-
+    from rotorsweep.h5io import check_output_file
     from rotorsweep.modal import modal_analysis, summary
     from rotorsweep.model import build_model
     from rotorsweep.modes_io import modes_table, write_modes
 
     loaded = load(case, overrides)
+    check_output_file(output, [case])
     settings = loaded.modes
     try:
         result = modal_analysis(build_model(loaded), settings.max_speed, settings.speeds, settings.count)
@@ -137,26 +233,46 @@ def run(
     overrides: SetOption = None,
 ) -> None:
     """Run the nonlinear run-up and write time histories, critical speeds and verdicts to HDF5."""
-    import json
-    import signal
-
+    from rotorsweep.h5io import check_output_file
     from rotorsweep.report import outcome_line, run_progress, verdict_table
     from rotorsweep.runup import run_case
 
     loaded = load(case, overrides)
-    signal.signal(signal.SIGTERM, signal.default_int_handler)  # a killed batch job still leaves its file
-    with run_progress(loaded.run.duration, enabled=not (quiet or as_json)) as progress:
-        summary = run_case(loaded, output, progress)
-    if as_json:
+    check_output_file(output, [case])
+    before = file_identity(output)
+    try:
+        with run_progress(loaded.run.duration, enabled=not (quiet or as_json)) as progress:
+            summary = run_case(loaded, output, progress)
+    except KeyboardInterrupt:
+        fail(interrupted_message(output, before), EXIT_INTERRUPTED)
+    failed = summary.outcome == "failed"
+    if as_json and not failed:
         typer.echo(json.dumps(summary.as_json()))
-    elif not quiet:
+    elif not (quiet or as_json):
         console = Console()
         if summary.verdict is not None:
             console.print(verdict_table(summary.verdict, title=loaded.title))
         console.print(outcome_line(summary.outcome, summary.verdict.final_speed if summary.verdict else None))
         console.print(f"wrote {output} ({summary.wall_time:.1f} s)")
-    if summary.outcome == "failed":
-        fail(summary.message, EXIT_SOLVER)
+    if failed:
+        fail(summary.message, EXIT_SOLVER, summary.as_json())
+
+
+def file_identity(path: Path) -> tuple[int, int] | None:
+    """``(inode, mtime)`` of ``path``, None if there is none: tells whether a run replaced the file."""
+    try:
+        stat = path.stat()
+    except OSError:
+        return None
+    return stat.st_ino, stat.st_mtime_ns
+
+
+def interrupted_message(output: Path, before: tuple[int, int] | None) -> str:
+    """What an interrupted ``run`` left: its file, or none if it stopped before the integration."""
+    if file_identity(output) != before:
+        return f"interrupted; wrote {output} (see its outcome)"
+    kept = f"; {output} is unchanged" if before is not None else ""
+    return f"interrupted before the integration started: no file written{kept}"
 
 
 @command()
@@ -185,8 +301,10 @@ def waterfall(
     output: Annotated[Path, typer.Option("-o", "--output", help="HDF5 file to write.")] = Path("waterfall.h5"),
 ) -> None:
     """Spectrum of a node's response against spin speed (waterfall) from a run result file."""
+    from rotorsweep.h5io import check_output_file
     from rotorsweep.waterfall import waterfall_file
 
+    check_output_file(output, [result])
     waterfall_file(result, output, node=node, dof=dof, bands=bands)
     typer.echo(f"wrote {output}")
 
@@ -205,9 +323,11 @@ def plot(
     ),
 ) -> None:
     """Plot the paper's figures from result files (examples in docs/gallery.md); needs the plot extra."""
+    from rotorsweep.h5io import check_output_file
     from rotorsweep.plots import parse_window, save
     from rotorsweep.plots import plot as draw
 
+    check_output_file(output, files)
     span = parse_window(window) if window is not None else None
     figure = draw(files, kind, node=node, dof=dof, rpm=rpm, envelope=envelope, window=span)
     save(figure, output)
@@ -218,6 +338,7 @@ JobsOption = Annotated[
     int | None,
     typer.Option("--jobs", "-j", help="Local worker processes (default: all cores).", show_default=False),
 ]
+QuietOption = Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar and no summary lines.")]
 SchedulerOption = Annotated[
     str | None,
     typer.Option(
@@ -246,17 +367,23 @@ def sweep(
     ] = False,
     jobs: JobsOption = None,
     scheduler: SchedulerOption = None,
+    quiet: QuietOption = False,
     overrides: SetOption = None,
 ) -> None:
     """Parameter study: one run file per point and summary.csv/.h5 in DIR; a rerun skips finished points."""
-    from rotorsweep.executors import interruptible, open_runner, progress_bar
+    from rotorsweep.executors import open_runner, progress_bar
+    from rotorsweep.h5io import check_output_dir
     from rotorsweep.sweep import build_study, describe, run_sweep
 
     study = build_study(case, vary, zipped, overrides or ())
-    interruptible()  # SIGTERM too stops the study; finished points are kept, running ones redone
-    with open_runner(jobs, scheduler) as runner, progress_bar("sweep", len(study.points)) as progress:
-        result = run_sweep(study, output, runner, progress)
-    typer.echo(describe(result))
+    check_output_dir(output, [case])
+    try:
+        with open_runner(jobs, scheduler) as runner, progress_bar("sweep", len(study.points), quiet) as progress:
+            result = run_sweep(study, output, runner, progress)
+    except KeyboardInterrupt:
+        fail(f"interrupted; {output / 'summary.csv'} marks the points not finished; rerun to resume", EXIT_INTERRUPTED)
+    if not quiet:
+        typer.echo(describe(result))
     failed = result.count("failed")
     if failed:
         summary = output / "summary.csv"
@@ -284,18 +411,24 @@ def boundary(
     ] = Path("boundary"),
     jobs: JobsOption = None,
     scheduler: SchedulerOption = None,
+    quiet: QuietOption = False,
     overrides: SetOption = None,
 ) -> None:
     """Stability boundary: per varied value, the smallest search value whose run passes critical speed K."""
     from rotorsweep.boundary import build_boundary, describe, run_boundary
-    from rotorsweep.executors import interruptible, open_runner, progress_bar
+    from rotorsweep.executors import open_runner, progress_bar
+    from rotorsweep.h5io import check_output_dir
 
     study = build_boundary(case, critical, vary, search, tol, overrides or ())
-    interruptible()
-    with open_runner(jobs, scheduler) as runner, progress_bar("boundary", study.expected_runs) as progress:
-        result = run_boundary(study, output, runner, progress)
-    for line in describe(result):
-        typer.echo(line)
+    check_output_dir(output, [case])
+    try:
+        with open_runner(jobs, scheduler) as runner, progress_bar("boundary", study.expected_runs, quiet) as bar:
+            result = run_boundary(study, output, runner, bar)
+    except KeyboardInterrupt:
+        fail("interrupted; the finished runs are kept: rerun to resume", EXIT_INTERRUPTED)
+    if not quiet:
+        for line in describe(result):
+            typer.echo(line)
     failed = sum(bool(s.error) for s in result.searches)
     if failed:
         table = output / "boundary.csv"

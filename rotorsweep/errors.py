@@ -11,3 +11,11 @@ class CaseError(RotorsweepError):
 
 class SolverError(RotorsweepError):
     """The numerical solution failed (no convergence, step size collapse, non-finite state)."""
+
+
+class OutputError(RotorsweepError):
+    """An output path cannot be used: a directory, an input file, unwritable, too long, or being written."""
+
+
+class OutputWriteError(RotorsweepError):
+    """Writing an output failed (disk full, quota, file-size limit); the partial file has been removed."""

@@ -8,23 +8,30 @@ more tasks may be submitted.  ``fn`` must be a module-level function of picklabl
 
 from __future__ import annotations
 
-import concurrent.futures
 import contextlib
 import multiprocessing
 import os
 import signal
+import socket
+import sys
+import threading
+import time
+import warnings
 from collections import deque
 from collections.abc import Callable, Hashable, Iterator
+from multiprocessing import connection
+from multiprocessing.connection import Connection
 from typing import Any
 
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
-from . import use_single_threaded_blas
+from . import interrupts, use_single_threaded_blas
 from .errors import CaseError
 
 DASK_INSTALL = "pip install 'rotorsweep[dask]'"
-CONNECT_TIMEOUT = "10s"
+CONNECT_TIMEOUT = 10.0  # s, to reach a Dask scheduler and hear its greeting
+GREETING_LIMIT = 2**20  # bytes: a Dask scheduler's first message (its handshake) is far smaller
 
 Completion = tuple[Hashable, Any, str | None]  # (tag, value or None, error message or None)
 
@@ -44,9 +51,11 @@ class Runner:
         first_done: Callable[[list], set],
         shutdown: Callable[[list], None],
         capacity: int | None = None,
+        interruptible_tasks: bool = False,
     ) -> None:
         self._start, self._first_done, self._shutdown = start, first_done, shutdown
         self._capacity = capacity
+        self._interruptible_tasks = interruptible_tasks
         self._pending: dict[Any, Hashable] = {}
         self._backlog: deque[tuple[Hashable, Callable[..., Any], tuple]] = deque()
 
@@ -64,14 +73,23 @@ class Runner:
         """``(tag, value, None)`` or ``(tag, None, message)`` per task as it finishes, until none is left."""
         while self._pending:
             for future in self._first_done(list(self._pending)):
-                tag = self._pending.pop(future)
-                self._fill()
-                try:
-                    value = future.result()
-                except Exception as exc:  # the task raised or its worker died: the caller records it
-                    yield tag, None, f"{type(exc).__name__}: {exc}"
-                else:
-                    yield tag, value, None
+                with interrupts.deferred():  # an interrupt here would lose a finished task
+                    tag = self._pending.pop(future)
+                    self._fill()
+                yield tag, *_outcome(future)
+
+    def stop(self) -> Iterator[Completion]:
+        """After an interrupt: start nothing more, and yield the tasks that were running as they end.
+
+        On the local pool the running points end soon (interrupted, if the signal reached their
+        workers, else complete); Dask tasks cannot be interrupted and are cancelled instead.
+        """
+        self._backlog.clear()
+        if not self._interruptible_tasks:
+            return
+        while self._pending:
+            for future in self._first_done(list(self._pending)):
+                yield self._pending.pop(future), *_outcome(future)
 
     def close(self) -> None:
         """Drop the tasks not started, cancel those not finished and release the workers."""
@@ -80,27 +98,176 @@ class Runner:
         self._pending.clear()
 
 
-def interruptible() -> None:
-    """Make SIGTERM, like SIGINT, raise KeyboardInterrupt in this process: a study then stops cleanly."""
-    signal.signal(signal.SIGINT, signal.default_int_handler)
-    signal.signal(signal.SIGTERM, signal.default_int_handler)
+class TaskFailed(Exception):
+    """A task raised in its worker, or its worker died; the message says which and why."""
+
+
+def _outcome(future: Any) -> tuple[Any, str | None]:
+    """``(value, None)`` of a finished task, or ``(None, message)`` if it raised or its worker died."""
+    try:
+        return future.result(), None
+    except TaskFailed as exc:
+        return None, str(exc)
+    except Exception as exc:  # a Dask task raised: the caller records it
+        return None, f"{type(exc).__name__}: {exc}"
+
+
+# --- the local pool ----------------------------------------------------------------------------
+
+PARENT_CHECK_INTERVAL = 0.5  # s: how often a worker checks that the process that started it is alive
+EXIT_ORPHANED = 70  # a worker's exit status when it found its parent gone
+
+
+def death_message(exitcode: int | None) -> str:
+    """Why a worker process ended while it ran a task, from its exit status."""
+    if exitcode is not None and exitcode < 0:
+        with contextlib.suppress(ValueError):
+            return f"the worker process died while running this point (killed by {signal.Signals(-exitcode).name})"
+    return f"the worker process died while running this point (exit status {exitcode})"
+
+
+def _exit_with_parent(parent: int) -> None:
+    """End this worker as soon as ``parent`` is no longer its parent: its study no longer exists."""
+    while os.getppid() == parent:
+        time.sleep(PARENT_CHECK_INTERVAL)
+    os._exit(EXIT_ORPHANED)
+
+
+def serve(conn: Connection, parent: int) -> None:
+    """A worker's loop: run each ``(fn, args)`` received on ``conn`` and send back ``(ok, value or message)``.
+
+    SIGINT and SIGTERM interrupt the running task only (its run file records it); while idle,
+    the worker leaves them to the parent.  After a failed HDF5 write the worker ends at once
+    (HDF5 cannot close that file) and the pool starts another.
+    """
+    from .h5io import unclosable_files
+
+    interrupts.install(hold=False, notify=False)
+    quiet_warnings()
+    threading.Thread(target=_exit_with_parent, args=(parent,), daemon=True).start()
+    while True:
+        with interrupts.ignored():
+            try:
+                message = conn.recv()
+            except EOFError:
+                return
+        if message is None:
+            return
+        fn, args = message
+        try:
+            reply = (True, fn(*args))
+        except BaseException as exc:  # anything the task raised goes back to the parent as a message
+            reply = (False, f"{type(exc).__name__}: {exc}")
+        with interrupts.ignored():
+            conn.send(reply)
+        if unclosable_files():
+            os._exit(0)
+
+
+class _Worker:
+    """A spawned worker process and the parent's end of its pipe."""
+
+    def __init__(self, context: multiprocessing.context.SpawnContext) -> None:
+        self.conn, child = context.Pipe()
+        self.process = context.Process(target=serve, args=(child, os.getpid()), daemon=True)
+        self.process.start()
+        child.close()
+
+    def stop(self) -> None:
+        with contextlib.suppress(OSError):
+            self.conn.send(None)
+        self.process.join(PARENT_CHECK_INTERVAL * 4)
+        if self.process.is_alive():
+            self.process.kill()
+            self.process.join()
+        self.conn.close()
+
+
+class _Task:
+    """A task handed to a worker; :meth:`result` once the worker answered or died."""
+
+    def __init__(self, worker: _Worker) -> None:
+        self.worker = worker
+        self.reply: tuple[bool, Any] | None = None
+
+    def collect(self) -> None:
+        """Read the worker's answer, or record why it died."""
+        with interrupts.deferred():
+            try:
+                self.reply = self.worker.conn.recv()
+            except (EOFError, OSError):
+                self.worker.process.join()
+                self.reply = (False, death_message(self.worker.process.exitcode))
+
+    def result(self) -> Any:
+        ok, value = self.reply
+        if not ok:
+            raise TaskFailed(value)
+        return value
+
+
+class LocalPool:
+    """Up to ``jobs`` spawned worker processes, one task each at a time, started when first needed.
+
+    Unlike ``concurrent.futures.ProcessPoolExecutor``, a worker that dies fails only its own
+    task and is replaced; the others go on.
+    """
+
+    def __init__(self) -> None:
+        self._context = multiprocessing.get_context("spawn")
+        self._idle: list[_Worker] = []
+
+    def start(self, fn: Callable[..., Any], args: tuple) -> _Task:
+        """Hand ``fn(*args)`` to an idle live worker, or to a new one."""
+        while self._idle and not self._idle[-1].process.is_alive():
+            self._idle.pop().stop()
+        worker = self._idle.pop() if self._idle else _Worker(self._context)
+        with interrupts.deferred():  # half a message would leave the worker waiting forever
+            try:
+                worker.conn.send((fn, args))
+            except OSError:  # it died since: a new worker takes the task
+                worker.stop()
+                worker = _Worker(self._context)
+                worker.conn.send((fn, args))
+        return _Task(worker)
+
+    def first_done(self, tasks: list[_Task]) -> set[_Task]:
+        """Block until a task's worker answers or dies; the finished tasks."""
+        by_handle = {t.worker.conn: t for t in tasks} | {t.worker.process.sentinel: t for t in tasks}
+        done = {by_handle[handle] for handle in connection.wait(list(by_handle))}
+        for task in done:
+            task.collect()
+            if task.worker.process.is_alive():
+                self._idle.append(task.worker)
+            else:
+                task.worker.stop()
+        return done
+
+    def shutdown(self, running: list[_Task]) -> None:
+        """Let the running tasks end (results dropped), then stop every worker."""
+        while running:
+            running = [t for t in running if t not in self.first_done(running)]
+        for worker in self._idle:
+            worker.stop()
+        self._idle.clear()
 
 
 def local_runner(jobs: int) -> Runner:
-    """``jobs`` worker processes on this machine (``concurrent.futures.ProcessPoolExecutor``, spawned).
+    """``jobs`` worker processes on this machine (:class:`LocalPool`, spawned).
 
     Each worker is meant to use one core, so the BLAS thread counts default to 1 in this
     process's environment, which the workers inherit, as Dask does for its workers: with
     multithreaded BLAS, two workers on two cores ran each point about 1.75 times slower.
     """
     use_single_threaded_blas()
-    pool = concurrent.futures.ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn"))
-    return Runner(
-        start=lambda fn, args: pool.submit(fn, *args),
-        first_done=lambda futures: concurrent.futures.wait(futures, return_when="FIRST_COMPLETED").done,
-        shutdown=lambda pending: pool.shutdown(wait=True, cancel_futures=True),
-        capacity=jobs,
-    )
+    pool = LocalPool()
+    return Runner(pool.start, pool.first_done, pool.shutdown, capacity=jobs, interruptible_tasks=True)
+
+
+def quiet_warnings() -> None:
+    """Keep numpy and scipy warnings off stderr, unless ``python -W`` or ``PYTHONWARNINGS`` asks for them."""
+    if not sys.warnoptions:
+        warnings.simplefilter("ignore")
 
 
 def _distributed():
@@ -112,12 +279,60 @@ def _distributed():
     return distributed
 
 
+def _host_port(address: str) -> tuple[str, int] | None:
+    """``(host, port)`` of a ``tcp://host:port`` (or ``host:port``) address; None for other protocols."""
+    scheme, _, rest = address.rpartition("://")
+    if scheme not in ("", "tcp"):
+        return None
+    host, _, port = rest.rpartition(":")
+    if not host or not port.isdigit():
+        raise CaseError(f"--scheduler {address}: expected tcp://HOST:PORT, e.g. tcp://127.0.0.1:8786")
+    return host.strip("[]"), int(port)
+
+
+def greeting_size(prelude: bytes) -> int:
+    """The length a Dask message announces in its first 8 bytes (little-endian)."""
+    return int.from_bytes(prelude, "little")
+
+
+def probe_scheduler(address: str, timeout: float | None = None) -> None:
+    """Raise CaseError unless a Dask scheduler greets a TCP connection to ``address`` within ``timeout`` s.
+
+    A Dask scheduler speaks first (its handshake, a few hundred bytes announced by an 8-byte
+    length), so a silent service (an HTTP server) or one that sends anything else is told
+    apart before ``distributed`` tries it: it would wait without limit, or read an HTTP reply
+    as the length of a message of exbibytes.
+    """
+    target = _host_port(address)
+    if target is None:
+        return
+    timeout = CONNECT_TIMEOUT if timeout is None else timeout
+    where = f"--scheduler {address}"
+    deadline = time.monotonic() + timeout
+    try:
+        with socket.create_connection(target, timeout=timeout) as sock:
+            prelude = b""
+            while len(prelude) < 8:
+                sock.settimeout(max(deadline - time.monotonic(), 0.001))
+                data = sock.recv(8 - len(prelude))
+                if not data:
+                    raise CaseError(f"{where}: the service there closed the connection; it is not a Dask scheduler")
+                prelude += data
+    except TimeoutError:
+        raise CaseError(f"{where}: no Dask scheduler answered within {timeout:g} s") from None
+    except OSError as exc:
+        raise CaseError(f"{where}: cannot connect ({exc.strerror or exc})") from None
+    if not 0 < greeting_size(prelude) <= GREETING_LIMIT:
+        raise CaseError(f"{where}: the service there is not a Dask scheduler (it sent {prelude!r})")
+
+
 def dask_runner(address: str) -> Runner:
     """Tasks on an existing Dask distributed cluster, reached through its scheduler's ``address``."""
     distributed = _distributed()
+    probe_scheduler(address)
     try:
         client = distributed.Client(address, timeout=CONNECT_TIMEOUT)  # the default client of distributed.wait
-    except (OSError, TimeoutError, ValueError) as exc:
+    except Exception as exc:  # distributed raises many kinds: each means no usable scheduler there
         raise CaseError(f"--scheduler {address}: cannot connect to a Dask scheduler there ({exc})") from None
 
     def shutdown(pending: list) -> None:
@@ -149,10 +364,10 @@ ProgressCallback = Callable[[int, int], None]  # (tasks done, tasks expected in 
 
 
 @contextlib.contextmanager
-def progress_bar(label: str, total: int) -> Iterator[ProgressCallback | None]:
-    """A rich progress bar on stderr over tasks; yields its ``(done, total)`` callback, or None off a terminal."""
+def progress_bar(label: str, total: int, quiet: bool = False) -> Iterator[ProgressCallback | None]:
+    """A rich progress bar on stderr over tasks; yields its ``(done, total)`` callback, or None (quiet, no terminal)."""
     console = Console(stderr=True)
-    if not console.is_terminal:
+    if quiet or not console.is_terminal:
         yield None
         return
     columns = (

@@ -9,6 +9,7 @@ file already holds a completed run (passed, captured or incomplete) of the same 
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import hashlib
 import itertools
@@ -17,7 +18,7 @@ import os
 import re
 import tomllib
 from collections import Counter
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, get_args, get_origin
@@ -29,11 +30,13 @@ from pydantic import BaseModel
 from .case import Case, apply_overrides, case_from_dict, case_hash, case_to_toml, load_case
 from .errors import CaseError
 from .executors import ProgressCallback, Runner
-from .h5io import atomic_h5, dataset, string_attr
+from .h5io import atomic_h5, dataset, exclusive, string_attr
 from .results import RunFile, read_run
 from .runup import run_case
 
 COMPLETED = ("passed", "captured", "incomplete")
+NOT_STARTED = "interrupted before its run-up started"
+STUDY_LOCK = "rotorsweep.lock"  # in a study's directory, held while a sweep or boundary writes there
 SEPARATOR = "__"  # between the KEY=VALUE parts of a point's file name
 _UNSAFE = re.compile(r"[^A-Za-z0-9._=+,-]")
 _MAX_STEM = 200  # characters; longer names end in a hash of the full name
@@ -274,12 +277,23 @@ def row_from_run(run: RunFile) -> Row:
 
 
 def run_point(case_toml: str, output: str) -> Row:
-    """Run one point's case (TOML) into ``output`` and return its summary row; never raises but Ctrl-C."""
+    """Run one point's case (TOML) into ``output`` and return its summary row; never raises."""
     try:
         run_case(case_from_dict(tomllib.loads(case_toml)), output)
         return row_from_run(read_run(output))
+    except KeyboardInterrupt:
+        return interrupted_row(Path(output))
     except Exception as exc:
         return empty_row("failed", f"{type(exc).__name__}: {exc}")
+
+
+def interrupted_row(path: Path) -> Row:
+    """The row of a point stopped by an interrupt: its file's, if the run had started writing one."""
+    with contextlib.suppress(OSError, KeyError, ValueError):
+        run = read_run(path)
+        if run.outcome == "interrupted":
+            return row_from_run(run)
+    return empty_row("interrupted", NOT_STARTED)
 
 
 def completed_row(path: Path, case: Case) -> Row | None:
@@ -404,12 +418,28 @@ class SweepResult:
         return sum(row["outcome"] == outcome for row in self.rows)
 
 
+@contextlib.contextmanager
+def study_directory(directory: str | Path) -> Iterator[Path]:
+    """Create ``directory`` and hold its study lock: OutputError if another sweep or boundary writes there."""
+    directory = Path(directory).resolve()
+    directory.mkdir(parents=True, exist_ok=True)
+    with exclusive(directory / STUDY_LOCK, directory):
+        yield directory
+
+
 def run_sweep(
     study: Study, directory: str | Path, runner: Runner, progress: ProgressCallback | None = None
 ) -> SweepResult:
-    """Run every point not already done in ``directory``, rewriting the summary as each finishes."""
-    directory = Path(directory).resolve()
-    directory.mkdir(parents=True, exist_ok=True)
+    """Run every point not already done in ``directory``, rewriting the summary as each finishes.
+
+    On an interrupt the running points end (their rows are kept), the points not run are
+    marked ``interrupted`` in the summary, and KeyboardInterrupt is raised again.
+    """
+    with study_directory(directory) as directory:
+        return _sweep(study, directory, runner, progress)
+
+
+def _sweep(study: Study, directory: Path, runner: Runner, progress: ProgressCallback | None) -> SweepResult:
     rows = [completed_row(directory / p.file, p.case) for p in study.points]
     reused = sum(row is not None for row in rows)
     for i, point in enumerate(study.points):
@@ -420,12 +450,19 @@ def run_sweep(
     done = reused
     if progress is not None:
         progress(done, len(current))
-    for i, row, error in runner.completed():
-        current[i] = row if error is None else empty_row("failed", error)
+    try:
+        for i, row, error in runner.completed():
+            current[i] = row if error is None else empty_row("failed", error)
+            write_summary(directory, study, current)
+            done += 1
+            if progress is not None:
+                progress(done, len(current))
+    except KeyboardInterrupt:
+        for i, row, error in runner.stop():
+            current[i] = row if error is None else empty_row("failed", error)
+        current = [empty_row("interrupted", NOT_STARTED) if r["outcome"] == "pending" else r for r in current]
         write_summary(directory, study, current)
-        done += 1
-        if progress is not None:
-            progress(done, len(current))
+        raise
     return SweepResult(directory, tuple(current), reused)
 
 

@@ -1,0 +1,85 @@
+"""SIGINT and SIGTERM as a single KeyboardInterrupt per command, and sections that hold them back.
+
+The CLI installs the handler before its heavy imports, holding interrupts until a command
+starts.  The first SIGINT or SIGTERM then raises KeyboardInterrupt; later ones only print a
+notice, so a run that is finishing its file after an interrupt cannot be stopped half-way
+(which would lose the file).  Inside :func:`deferred` even the first is held back and raised
+when the section ends; inside :func:`ignored` it is dropped.  Without :func:`install` (the
+library used from Python) these sections do nothing and Python's default handling applies.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import signal
+from collections.abc import Iterator
+
+NOTICE = b"rotorsweep: already stopping, finishing the files; kill -9 abandons them\n"
+
+
+class _State:
+    installed = False
+    notify = True  # print NOTICE on a repeated signal
+    received = 0  # the first signal of this command, 0 if none
+    depth = 0  # nesting of held sections
+    held = False  # the first signal arrived inside a held section
+    dropping = False  # inside ignored(): a signal is dropped, not raised later
+
+
+def _handle(signum: int, frame: object) -> None:
+    if _State.received:
+        if _State.notify:
+            os.write(2, NOTICE)
+        return
+    _State.received = signum
+    if _State.depth:
+        _State.held = not _State.dropping
+        return
+    raise KeyboardInterrupt
+
+
+def install(*, hold: bool, notify: bool = True) -> None:
+    """Handle SIGINT and SIGTERM as above; with ``hold``, hold them until :func:`start`."""
+    for number in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(number, _handle)
+    signal.signal(signal.SIGXFSZ, signal.SIG_IGN)  # a file-size limit is a write error, not a kill
+    _State.installed, _State.notify = True, notify
+    if hold:
+        _State.depth += 1
+
+
+def start() -> None:
+    """Begin a command: forget earlier interrupts, end the hold of :func:`install`, raise one held."""
+    if not _State.installed:
+        return
+    if _State.held:
+        _State.held, _State.depth = False, 0
+        raise KeyboardInterrupt
+    _State.received, _State.depth = 0, 0
+
+
+@contextlib.contextmanager
+def deferred() -> Iterator[None]:
+    """Hold the first interrupt during the body; raise it once the body has completed."""
+    _State.depth += 1
+    try:
+        yield
+    finally:
+        _State.depth -= 1
+    if _State.installed and not _State.depth and _State.held:
+        _State.held = False
+        raise KeyboardInterrupt
+
+
+@contextlib.contextmanager
+def ignored() -> Iterator[None]:
+    """Drop interrupts during the body (a worker waiting for its next point: the parent decides)."""
+    _State.depth += 1
+    _State.dropping = True
+    try:
+        yield
+    finally:
+        _State.depth -= 1
+        _State.dropping = False
+        _State.received = 0
