@@ -152,7 +152,12 @@ def command(name: str | None = None, **options: object) -> Callable[[F], F]:
             _json_errors.set(bool(kwargs.get("as_json")))
             try:
                 interrupts.start()
+            except KeyboardInterrupt:
+                fail("interrupted before the command started: no file written", EXIT_INTERRUPTED)
+            try:
                 return func(*args, **kwargs)
+            except typer.Exit:
+                raise
             except (CaseError, OutputError) as exc:
                 fail(str(exc), EXIT_INVALID)
             except SolverError as exc:
@@ -233,14 +238,14 @@ def run(
     overrides: SetOption = None,
 ) -> None:
     """Run the nonlinear run-up and write time histories, critical speeds and verdicts to HDF5."""
-    from rotorsweep.h5io import check_output_file
-    from rotorsweep.report import outcome_line, run_progress, verdict_table
-    from rotorsweep.runup import run_case
-
-    loaded = load(case, overrides)
-    check_output_file(output, [case])
     before = file_identity(output)
     try:
+        from rotorsweep.h5io import check_output_file
+        from rotorsweep.report import outcome_line, run_progress, verdict_table
+        from rotorsweep.runup import run_case
+
+        loaded = load(case, overrides)
+        check_output_file(output, [case])
         with run_progress(loaded.run.duration, enabled=not (quiet or as_json)) as progress:
             summary = run_case(loaded, output, progress)
     except KeyboardInterrupt:

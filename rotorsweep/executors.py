@@ -9,6 +9,7 @@ more tasks may be submitted.  ``fn`` must be a module-level function of picklabl
 from __future__ import annotations
 
 import contextlib
+import ctypes
 import multiprocessing
 import os
 import signal
@@ -116,6 +117,7 @@ def _outcome(future: Any) -> tuple[Any, str | None]:
 
 PARENT_CHECK_INTERVAL = 0.5  # s: how often a worker checks that the process that started it is alive
 EXIT_ORPHANED = 70  # a worker's exit status when it found its parent gone
+PR_SET_PDEATHSIG = 1  # Linux prctl: a signal the kernel sends this process when its parent dies
 
 
 def death_message(exitcode: int | None) -> str:
@@ -133,6 +135,17 @@ def _exit_with_parent(parent: int) -> None:
     os._exit(EXIT_ORPHANED)
 
 
+def die_with_parent(parent: int) -> None:
+    """Make this worker end when ``parent`` dies: at once by the kernel on Linux, else within a check interval.
+
+    The watcher thread covers other systems and a parent that died before this call; it needs
+    the GIL, which a long computation may hold, hence the kernel's parent-death signal first.
+    """
+    with contextlib.suppress(AttributeError, OSError):  # no prctl outside Linux
+        ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
+    threading.Thread(target=_exit_with_parent, args=(parent,), daemon=True).start()
+
+
 def serve(conn: Connection, parent: int) -> None:
     """A worker's loop: run each ``(fn, args)`` received on ``conn`` and send back ``(ok, value or message)``.
 
@@ -144,7 +157,7 @@ def serve(conn: Connection, parent: int) -> None:
 
     interrupts.install(hold=False, notify=False)
     quiet_warnings()
-    threading.Thread(target=_exit_with_parent, args=(parent,), daemon=True).start()
+    die_with_parent(parent)
     while True:
         with interrupts.ignored():
             try:
