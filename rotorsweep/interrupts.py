@@ -10,6 +10,7 @@ library used from Python) these sections do nothing and Python's default handlin
 
 from __future__ import annotations
 
+import atexit
 import contextlib
 import os
 import signal
@@ -47,6 +48,13 @@ def install(*, hold: bool, notify: bool = True) -> None:
     _State.installed, _State.notify = True, notify
     if hold:
         _State.depth += 1
+    atexit.register(_ignore_at_exit)
+
+
+def _ignore_at_exit() -> None:
+    """The command has ended: a late signal must not kill the exiting process (Python restores SIG_DFL)."""
+    for number in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(number, signal.SIG_IGN)
 
 
 def start() -> None:
