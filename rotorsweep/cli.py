@@ -17,10 +17,12 @@ from rotorsweep import use_single_threaded_blas  # noqa: E402
 use_single_threaded_blas()  # before numpy loads
 
 import contextvars  # noqa: E402
+import errno
 import functools
 import json
 import os
 import sys
+import warnings
 from collections.abc import Callable
 from pathlib import Path
 from typing import Annotated, Any, NoReturn, TypeVar
@@ -34,13 +36,12 @@ from rotorsweep.case import Case, case_to_toml, load_case
 from rotorsweep.errors import CaseError, OutputError, OutputWriteError, SolverError
 from rotorsweep.executors import quiet_warnings
 
-quiet_warnings()
-
 EXIT_OK = 0
 EXIT_INVALID = 2
 EXIT_SOLVER = 3
 EXIT_OUTPUT = 4
 EXIT_INTERRUPTED = 130
+WRITE_ERRORS = (errno.ENOSPC, errno.EDQUOT, errno.EFBIG, errno.EROFS, errno.EIO)  # exit 4: nothing was written
 MESSAGE_LIMIT = 1000  # characters of an error line; longer messages are shortened
 
 _json_errors = contextvars.ContextVar("json_errors", default=False)  # the running command has --json
@@ -155,7 +156,9 @@ def command(name: str | None = None, **options: object) -> Callable[[F], F]:
             except KeyboardInterrupt:
                 fail("interrupted before the command started: no file written", EXIT_INTERRUPTED)
             try:
-                return func(*args, **kwargs)
+                with warnings.catch_warnings():
+                    quiet_warnings()
+                    return func(*args, **kwargs)
             except typer.Exit:
                 raise
             except (CaseError, OutputError) as exc:
@@ -164,8 +167,10 @@ def command(name: str | None = None, **options: object) -> Callable[[F], F]:
                 fail(str(exc), EXIT_SOLVER)
             except OutputWriteError as exc:
                 fail_write(str(exc))
-            except OSError as exc:  # writing a CSV or figure failed (disk full, permissions)
-                fail(str(exc), EXIT_OUTPUT)
+            except OSError as exc:
+                if exc.errno not in WRITE_ERRORS:
+                    raise
+                fail(str(exc), EXIT_OUTPUT)  # writing a CSV or a figure failed
             except KeyboardInterrupt:
                 fail("interrupted", EXIT_INTERRUPTED)
             except Exception as exc:  # a bug: the traceback follows on stderr, exit 1

@@ -59,6 +59,7 @@ class Runner:
         self._interruptible_tasks = interruptible_tasks
         self._pending: dict[Any, Hashable] = {}
         self._backlog: deque[tuple[Hashable, Callable[..., Any], tuple]] = deque()
+        self._finished: deque[Completion] = deque()  # taken from the pool, not yet handed to the caller
 
     def submit(self, tag: Hashable, fn: Callable[..., Any], *args: Any) -> None:
         """Run ``fn(*args)`` on a worker; its result comes back from :meth:`completed` under ``tag``."""
@@ -72,12 +73,13 @@ class Runner:
 
     def completed(self) -> Iterator[Completion]:
         """``(tag, value, None)`` or ``(tag, None, message)`` per task as it finishes, until none is left."""
-        while self._pending:
-            for future in self._first_done(list(self._pending)):
-                with interrupts.deferred():  # an interrupt here would lose a finished task
-                    tag = self._pending.pop(future)
+        while self._pending or self._finished:
+            if not self._finished:
+                done = self._first_done(list(self._pending))
+                with interrupts.deferred():  # a finished task moves whole, or not at all
+                    self._finished.extend((self._pending.pop(future), *_outcome(future)) for future in done)
                     self._fill()
-                yield tag, *_outcome(future)
+            yield self._finished.popleft()
 
     def stop(self) -> Iterator[Completion]:
         """After an interrupt: start nothing more, and yield the tasks that were running as they end.
@@ -86,6 +88,8 @@ class Runner:
         workers, else complete); Dask tasks cannot be interrupted and are cancelled instead.
         """
         self._backlog.clear()
+        while self._finished:
+            yield self._finished.popleft()
         if not self._interruptible_tasks:
             return
         while self._pending:
@@ -147,7 +151,7 @@ def die_with_parent(parent: int) -> None:
 
 
 def serve(conn: Connection, parent: int) -> None:
-    """A worker's loop: run each ``(fn, args)`` received on ``conn`` and send back ``(ok, value or message)``.
+    """A worker's loop: run each ``(fn, args)`` from ``conn``; send back ``(ok, value or message, retiring)``.
 
     SIGINT and SIGTERM interrupt the running task only (its run file records it); while idle,
     the worker leaves them to the parent.  After a failed HDF5 write the worker ends at once
@@ -168,12 +172,13 @@ def serve(conn: Connection, parent: int) -> None:
             return
         fn, args = message
         try:
-            reply = (True, fn(*args))
+            ok, value = True, fn(*args)
         except BaseException as exc:  # anything the task raised goes back to the parent as a message
-            reply = (False, f"{type(exc).__name__}: {exc}")
+            ok, value = False, f"{type(exc).__name__}: {exc}"
+        retiring = unclosable_files()
         with interrupts.ignored():
-            conn.send(reply)
-        if unclosable_files():
+            conn.send((ok, value, retiring))
+        if retiring:
             os._exit(0)
 
 
@@ -201,7 +206,7 @@ class _Task:
 
     def __init__(self, worker: _Worker) -> None:
         self.worker = worker
-        self.reply: tuple[bool, Any] | None = None
+        self.reply: tuple[bool, Any, bool] | None = None  # (ok, value or message, the worker is ending)
 
     def collect(self) -> None:
         """Read the worker's answer, or record why it died."""
@@ -210,10 +215,14 @@ class _Task:
                 self.reply = self.worker.conn.recv()
             except (EOFError, OSError):
                 self.worker.process.join()
-                self.reply = (False, death_message(self.worker.process.exitcode))
+                self.reply = (False, death_message(self.worker.process.exitcode), True)
+
+    @property
+    def worker_ending(self) -> bool:
+        return self.reply[2]
 
     def result(self) -> Any:
-        ok, value = self.reply
+        ok, value, _ = self.reply
         if not ok:
             raise TaskFailed(value)
         return value
@@ -250,7 +259,7 @@ class LocalPool:
         done = {by_handle[handle] for handle in connection.wait(list(by_handle))}
         for task in done:
             task.collect()
-            if task.worker.process.is_alive():
+            if not task.worker_ending and task.worker.process.is_alive():
                 self._idle.append(task.worker)
             else:
                 task.worker.stop()

@@ -14,7 +14,6 @@ import numpy as np
 from . import __version__, interrupts
 from .errors import OutputError, OutputWriteError
 
-
 LOCK_SUFFIX = ".lock"
 PART_SUFFIX = ".part"
 _unclosable: list[h5py.File] = []  # files whose write failed: HDF5 crashes closing (or freeing) them

@@ -14,6 +14,7 @@ import atexit
 import contextlib
 import os
 import signal
+import threading
 from collections.abc import Iterator
 
 NOTICE = b"rotorsweep: already stopping, finishing the files; kill -9 abandons them\n"
@@ -41,7 +42,12 @@ def _handle(signum: int, frame: object) -> None:
 
 
 def install(*, hold: bool, notify: bool = True) -> None:
-    """Handle SIGINT and SIGTERM as above; with ``hold``, hold them until :func:`start`."""
+    """Handle SIGINT and SIGTERM as above; with ``hold``, hold them until :func:`start`.
+
+    Only the main thread may set signal handlers: imported in another thread, nothing changes.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        return
     for number in (signal.SIGINT, signal.SIGTERM):
         signal.signal(number, _handle)
     signal.signal(signal.SIGXFSZ, signal.SIG_IGN)  # a file-size limit is a write error, not a kill

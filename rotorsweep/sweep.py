@@ -371,12 +371,16 @@ def _cell(value: Any) -> str:
 def write_csv(path: Path, columns: Sequence[Column], comments: Sequence[str] = ()) -> None:
     """Write ``columns`` as CSV (empty cell for NaN) after ``# comment`` lines, atomically."""
     part = path.with_name(path.name + ".part")
-    with part.open("w", newline="", encoding="utf-8") as f:
-        for line in comments:
-            f.write(f"# {line}\n")
-        writer = csv.writer(f)
-        writer.writerow([c.name for c in columns])
-        writer.writerows(zip(*([_cell(v) for v in c.values] for c in columns), strict=True))
+    try:
+        with part.open("w", newline="", encoding="utf-8") as f:
+            for line in comments:
+                f.write(f"# {line}\n")
+            writer = csv.writer(f)
+            writer.writerow([c.name for c in columns])
+            writer.writerows(zip(*([_cell(v) for v in c.values] for c in columns), strict=True))
+    except BaseException:
+        part.unlink(missing_ok=True)
+        raise
     os.replace(part, path)
 
 

@@ -251,8 +251,11 @@ def test_workers_of_a_killed_sweep_exit_and_write_nothing(tmp_path):
     spawned = children(study.pid)
     study.kill()
     study.communicate(timeout=10)  # returns once every process holding its pipes has ended
-    assert not any(alive(pid) for pid in spawned)
-    assert not list(out.glob("run*.h5"))  # the orphans did not finish their points
+    survivors = {pid: Path(f"/proc/{pid}/cmdline").read_bytes() for pid in spawned if alive(pid)}
+    assert not survivors
+    assert sorted(p.name for p in out.glob("run*")) == [  # the orphans did not finish their points
+        "run.duration=60.h5.lock", "run.duration=60.h5.part", "run.duration=61.h5.lock", "run.duration=61.h5.part"
+    ]
 
 
 # --- 5. concurrent writers ---------------------------------------------------------------------
@@ -411,9 +414,17 @@ def test_a_closed_port_is_reported_as_such():
 
 
 def test_numpy_warnings_stay_off_stderr_of_the_cli():
-    code = "import rotorsweep.cli, numpy as np, warnings; np.log(np.zeros(1)); warnings.warn('x', RuntimeWarning)"
-    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=TIMEOUT)
-    assert run.returncode == 0 and run.stderr == ""
+    code = (
+        "import numpy as np, rotorsweep.cli as cli\n"
+        "def load(path, overrides):\n"
+        "    np.log(np.zeros(1))\n"
+        "    return cli.load_case(path, overrides or ())\n"
+        "cli.load = load\n"
+        "cli.app()"
+    )
+    run = subprocess.run([sys.executable, "-c", code, "check", PAPER], capture_output=True, text=True, timeout=TIMEOUT)
+    assert run.returncode == 0 and run.stdout.startswith("title =")
+    assert run.stderr == ""
 
 
 def test_long_error_lines_are_shortened():
