@@ -5,7 +5,10 @@ from __future__ import annotations
 import contextlib
 import fcntl
 import os
+import re
+import sys
 from collections.abc import Iterator, Sequence
+from typing import Any
 from pathlib import Path
 
 import h5py
@@ -16,7 +19,10 @@ from .errors import OutputError, OutputWriteError
 
 LOCK_SUFFIX = ".lock"
 PART_SUFFIX = ".part"
-_unclosable: list[h5py.File] = []  # files whose write failed: HDF5 crashes closing (or freeing) them
+# Files whose write failed, with the error raised for it: HDF5 crashes closing (or freeing) such a file
+# or any of its datasets, so the file and the frames of the error's traceback (which hold the writer's
+# datasets) are kept until the process ends.
+_unclosable: list[tuple[h5py.File | None, BaseException]] = []
 
 
 def unclosable_files() -> bool:
@@ -116,12 +122,55 @@ def check_output_dir(path: str | Path, inputs: Sequence[str | Path] = (), option
     _make_directory(path, path, option)
 
 
-def _write_failed(f: h5py.File, part: Path, path: Path, exc: OSError) -> OutputWriteError:
-    """Drop the partial file of a failed write and keep ``f`` from ever being closed."""
-    _unclosable.append(f)
+def write_failure(exc: BaseException) -> bool:
+    """Whether ``exc`` is a failed write: an OSError, or an HDF5 error (h5py raises several kinds) about one."""
+    return isinstance(exc, OSError) or (isinstance(exc, Exception) and "write failed" in str(exc))
+
+
+def _failure_reason(exc: BaseException) -> str:
+    """The system's words for a failed write: ``File too large``, ``No space left on device``."""
+    hdf5 = re.search(r"error message = '([^']*)'", str(exc))
+    if hdf5:
+        return hdf5.group(1)
+    if isinstance(exc, OSError) and exc.errno:
+        return os.strerror(exc.errno)
+    return str(exc).split(" (", 1)[0]
+
+
+@contextlib.contextmanager
+def _freeing_errors() -> Iterator[list[BaseException]]:
+    """Collect the write failures HDF5 reports while h5py frees an object, instead of printing them.
+
+    h5py cannot raise there: Cython prints the traceback through ``sys.excepthook`` and then
+    reports it through ``sys.unraisablehook``; both hooks are replaced meanwhile.
+    """
+    caught: list[BaseException] = []
+    unraisable_hook, except_hook = sys.unraisablehook, sys.excepthook
+
+    def on_unraisable(unraisable: Any) -> None:
+        if write_failure(unraisable.exc_value):
+            caught.append(unraisable.exc_value)
+        else:
+            unraisable_hook(unraisable)
+
+    def on_printed(kind: type, value: BaseException, traceback: Any) -> None:
+        if not write_failure(value):
+            except_hook(kind, value, traceback)
+
+    sys.unraisablehook, sys.excepthook = on_unraisable, on_printed
+    try:
+        yield caught
+    finally:
+        sys.unraisablehook, sys.excepthook = unraisable_hook, except_hook
+
+
+def _write_failed(f: h5py.File, part: Path, path: Path, exc: BaseException) -> OutputWriteError:
+    """Drop the partial file of a failed write; the error to raise, kept with ``f`` so that neither is freed."""
     part.unlink(missing_ok=True)
-    reason = os.strerror(exc.errno) if exc.errno else str(exc).split(" (", 1)[0]
-    return OutputWriteError(f"cannot write {path}: {reason}; no file written, any earlier {path.name} is unchanged")
+    reason = _failure_reason(exc)
+    error = OutputWriteError(f"cannot write {path}: {reason}; no file written, any earlier {path.name} is unchanged")
+    _unclosable.append((f, error))
+    return error
 
 
 @contextlib.contextmanager
@@ -133,32 +182,40 @@ def atomic_h5(path: str | Path) -> Iterator[h5py.File]:
     catch the exception inside the body and record it there.  A failed write (disk full,
     quota) raises OutputWriteError.  An interrupt while the complete file is closed and
     renamed is raised after the rename, so it cannot lose the file.
+
+    Without a chunk cache (``rdcc_nbytes=0``) a failed write of samples raises in the write
+    itself, not later while h5py frees a dataset, where it could only be printed; failures
+    reported that way all the same are collected and count as a failed write.
     """
     path = Path(path)
     part = path.with_name(path.name + PART_SUFFIX)
     part.parent.mkdir(parents=True, exist_ok=True)
-    with exclusive(file_lock(path), path):
+    with exclusive(file_lock(path), path), _freeing_errors() as freeing:
         try:
-            f = h5py.File(part, "w", libver="latest")
+            f = h5py.File(part, "w", libver="latest", rdcc_nbytes=0)
         except OSError as exc:
             part.unlink(missing_ok=True)
-            raise OutputWriteError(f"cannot write {path}: {exc}") from None
+            error = OutputWriteError(f"cannot write {path}: {_failure_reason(exc)}")
+            _unclosable.append((None, error))  # HDF5 may hold the half-created file
+            raise error from None
         try:
             f.attrs["rotorsweep_version"] = __version__
             yield f
-        except OSError as exc:
-            raise _write_failed(f, part, path, exc) from None
-        except BaseException:
+        except BaseException as exc:
+            if write_failure(exc) or freeing:
+                raise _write_failed(f, part, path, freeing[0] if freeing else exc) from None
             try:
                 f.close()
-            except OSError:
-                _unclosable.append(f)
+            except Exception as close_error:  # the body's error stays the one reported
+                _unclosable.append((f, close_error))
             part.unlink(missing_ok=True)
             raise
+        if freeing:
+            raise _write_failed(f, part, path, freeing[0])
         with interrupts.deferred():
             try:
                 f.close()
-            except OSError as exc:
+            except Exception as exc:  # HDF5 reports a failed flush as OSError or RuntimeError
                 raise _write_failed(f, part, path, exc) from None
             os.replace(part, path)
 

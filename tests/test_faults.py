@@ -141,17 +141,33 @@ def limit_file_size(size: int):
     return lambda: resource.setrlimit(resource.RLIMIT_FSIZE, (size, size))
 
 
-def test_a_write_error_exits_4_with_one_line_and_keeps_the_previous_file(tmp_path):
+@pytest.mark.parametrize("limit", [4_096, 200_000])  # bytes: within the file's metadata, within its samples
+def test_a_write_error_exits_4_with_one_line_and_keeps_the_previous_file(tmp_path, limit):
     output = tmp_path / "x.h5"
     output.write_bytes(b"previous result")
     run = subprocess.run(command("run", PAPER, "-o", output, "--quiet", "--set", "run.duration=2"),
-                         capture_output=True, text=True, timeout=TIMEOUT, preexec_fn=limit_file_size(200_000))
+                         capture_output=True, text=True, timeout=TIMEOUT, preexec_fn=limit_file_size(limit))
     assert run.returncode == cli.EXIT_OUTPUT, run.stderr
     assert one_error_line(run.stderr) == (
         f"error: cannot write {output}: File too large; no file written, any earlier x.h5 is unchanged"
     )
     assert output.read_bytes() == b"previous result"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["x.h5"]
+
+
+def test_a_write_error_in_a_worker_fails_its_point_only(tmp_path):
+    out = tmp_path / "out"
+    durations = "run.duration=2,0.1"  # files of 2.5 MB and 0.86 MB (whole chunks)
+    study = subprocess.run(command("sweep", PAPER, "--vary", durations, "-o", out, "--jobs", "1"),
+                           capture_output=True, text=True, timeout=TIMEOUT, preexec_fn=limit_file_size(1_500_000))
+    assert study.returncode == cli.EXIT_SOLVER, study.stderr
+    rows = read_csv(out / "summary.csv")
+    assert [r["outcome"] for r in rows] == ["failed", "passed"]
+    assert rows[0]["message"] == (
+        f"OutputWriteError: cannot write {out / 'run.duration=2.h5'}: File too large; "
+        "no file written, any earlier run.duration=2.h5 is unchanged"
+    )
+    assert sorted(p.name for p in out.iterdir()) == ["run.duration=0.1.h5", "summary.csv", "summary.h5"]
 
 
 def test_a_failed_write_removes_the_partial_file_and_is_never_closed(tmp_path, monkeypatch):
