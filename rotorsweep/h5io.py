@@ -8,8 +8,8 @@ import os
 import re
 import sys
 from collections.abc import Iterator, Sequence
-from typing import Any
 from pathlib import Path
+from typing import Any
 
 import h5py
 import numpy as np
