@@ -4,6 +4,10 @@ Both sit behind :class:`Runner`: ``submit(tag, fn, *args)`` starts ``fn(*args)``
 and ``completed()`` yields ``(tag, value, error)`` as tasks finish, in completion order, while
 more tasks may be submitted.  ``fn`` must be a module-level function of picklable arguments
 (a study point is ``run_point(case_toml, output_path)``), so it runs on any worker.
+
+The local pool (:class:`LocalPool`) survives a worker that dies (its task fails with the
+reason), and its workers end with the process that started them.  After an interrupt,
+:meth:`Runner.stop` yields what the running tasks made of it.
 """
 
 from __future__ import annotations
