@@ -272,7 +272,8 @@ class LocalPool:
     def shutdown(self, running: list[_Task]) -> None:
         """Let the running tasks end (results dropped), then stop every worker."""
         while running:
-            running = [t for t in running if t not in self.first_done(running)]
+            done = self.first_done(running)
+            running = [t for t in running if t not in done]
         for worker in self._idle:
             worker.stop()
         self._idle.clear()

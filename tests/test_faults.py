@@ -465,6 +465,16 @@ def test_json_errors_are_json_on_stdout(case_file, tmp_path):
     assert json.loads(usage.stdout) == {"error": "No such option: --no-such-option", "exit_code": 2}
 
 
+def test_an_internal_error_under_json_is_json_too(case_file, monkeypatch):
+    def broken(path, overrides):
+        raise ZeroDivisionError("a bug")
+
+    monkeypatch.setattr(cli, "load", broken)
+    result = invoke("run", case_file, "--json")
+    assert result.exit_code == 1 and isinstance(result.exception, ZeroDivisionError)
+    assert json.loads(result.stdout) == {"error": "internal error: ZeroDivisionError: a bug", "exit_code": 1}
+
+
 def test_quiet_sweep_prints_nothing(case_file, tmp_path):
     result = invoke("sweep", case_file, "--vary", "unbalance.0.mass=1e-3", "-o", tmp_path / "out", "-j", "1", "-q")
     assert result.exit_code == 0, result.stderr
