@@ -391,13 +391,20 @@ def sweep(
         with open_runner(jobs, scheduler) as runner, progress_bar("sweep", len(study.points), quiet) as progress:
             result = run_sweep(study, output, runner, progress)
     except KeyboardInterrupt:
-        fail(f"interrupted; {output / 'summary.csv'} marks the points not finished; rerun to resume", EXIT_INTERRUPTED)
+        fail(study_interrupted_message(output / "summary.csv"), EXIT_INTERRUPTED)
     if not quiet:
         typer.echo(describe(result))
     failed = result.count("failed")
     if failed:
         summary = output / "summary.csv"
         fail(f"{failed} of {len(result.rows)} points failed: see the message column of {summary}", EXIT_SOLVER)
+
+
+def study_interrupted_message(summary: Path) -> str:
+    """What a stopped sweep left: its summary, with the points not finished marked, or nothing yet."""
+    if summary.is_file():
+        return f"interrupted; {summary} marks the points not finished; rerun to resume"
+    return "interrupted before any point ran"
 
 
 @command()
