@@ -245,10 +245,10 @@ class LocalPool:
 
     def start(self, fn: Callable[..., Any], args: tuple) -> _Task:
         """Hand ``fn(*args)`` to an idle live worker, or to a new one."""
-        while self._idle and not self._idle[-1].process.is_alive():
-            self._idle.pop().stop()
-        worker = self._idle.pop() if self._idle else _Worker(self._context)
-        with interrupts.deferred():  # half a message would leave the worker waiting forever
+        with interrupts.deferred():  # a worker half started or sent half a task would wait forever
+            while self._idle and not self._idle[-1].process.is_alive():
+                self._idle.pop().stop()
+            worker = self._idle.pop() if self._idle else _Worker(self._context)
             try:
                 worker.conn.send((fn, args))
             except OSError:  # it died since: a new worker takes the task
@@ -258,15 +258,22 @@ class LocalPool:
         return _Task(worker)
 
     def first_done(self, tasks: list[_Task]) -> set[_Task]:
-        """Block until a task's worker answers or dies; the finished tasks."""
+        """Block until a task's worker answers or dies; the finished tasks.
+
+        A task answered but not yet returned (an interrupt came in between) is returned at once.
+        """
+        done = {t for t in tasks if t.reply is not None}
+        if done:
+            return done
         by_handle = {t.worker.conn: t for t in tasks} | {t.worker.process.sentinel: t for t in tasks}
         done = {by_handle[handle] for handle in connection.wait(list(by_handle))}
-        for task in done:
-            task.collect()
-            if not task.worker_ending and task.worker.process.is_alive():
-                self._idle.append(task.worker)
-            else:
-                task.worker.stop()
+        with interrupts.deferred():
+            for task in done:
+                task.collect()
+                if not task.worker_ending and task.worker.process.is_alive():
+                    self._idle.append(task.worker)
+                else:
+                    task.worker.stop()
         return done
 
     def shutdown(self, running: list[_Task]) -> None:

@@ -266,9 +266,8 @@ def test_workers_of_a_killed_sweep_exit_and_write_nothing(tmp_path):
     wait_for(lambda: len(list(out.glob("*.h5.part"))) == 2, "both points to start")
     spawned = children(study.pid)
     study.kill()
-    study.communicate(timeout=10)  # returns once every process holding its pipes has ended
-    survivors = {pid: Path(f"/proc/{pid}/cmdline").read_bytes() for pid in spawned if alive(pid)}
-    assert not survivors
+    study.communicate(timeout=10)  # returns once every process holding its pipes has closed them
+    wait_for(lambda: not any(alive(pid) for pid in spawned), "the workers to end", timeout=5)
     assert sorted(p.name for p in out.glob("run*")) == [  # the orphans did not finish their points
         "run.duration=60.h5.lock", "run.duration=60.h5.part", "run.duration=61.h5.lock", "run.duration=61.h5.part"
     ]
