@@ -164,7 +164,7 @@ def _freeing_errors() -> Iterator[list[BaseException]]:
         sys.unraisablehook, sys.excepthook = unraisable_hook, except_hook
 
 
-def _write_failed(f: h5py.File, part: Path, path: Path, exc: BaseException) -> OutputWriteError:
+def _write_failed(f: h5py.File | None, part: Path, path: Path, exc: BaseException) -> OutputWriteError:
     """Drop the partial file of a failed write; the error to raise, kept with ``f`` so that neither is freed."""
     part.unlink(missing_ok=True)
     reason = _failure_reason(exc)
@@ -193,11 +193,8 @@ def atomic_h5(path: str | Path) -> Iterator[h5py.File]:
     with exclusive(file_lock(path), path), _freeing_errors() as freeing:
         try:
             f = h5py.File(part, "w", libver="latest", rdcc_nbytes=0)
-        except OSError as exc:
-            part.unlink(missing_ok=True)
-            error = OutputWriteError(f"cannot write {path}: {_failure_reason(exc)}")
-            _unclosable.append((None, error))  # HDF5 may hold the half-created file
-            raise error from None
+        except OSError as exc:  # HDF5 may hold the half-created file all the same
+            raise _write_failed(None, part, path, exc) from None
         try:
             f.attrs["rotorsweep_version"] = __version__
             yield f
