@@ -56,8 +56,11 @@ def exclusive(lock: Path, subject: str | Path) -> Iterator[None]:
                 break
         os.close(fd)
     try:
-        os.ftruncate(fd, 0)
-        os.pwrite(fd, str(os.getpid()).encode(), 0)
+        try:
+            os.ftruncate(fd, 0)
+            os.pwrite(fd, str(os.getpid()).encode(), 0)
+        except OSError as exc:
+            raise OutputWriteError(f"cannot write {lock}: {exc.strerror}; no file written") from None
         yield
     finally:
         lock.unlink(missing_ok=True)
