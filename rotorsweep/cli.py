@@ -246,11 +246,12 @@ def run(
     before = file_identity(output)
     try:
         from rotorsweep.h5io import check_output_file
-        from rotorsweep.report import outcome_line, run_progress, verdict_table
-        from rotorsweep.runup import run_case
 
         loaded = load(case, overrides)
         check_output_file(output, [case])
+        from rotorsweep.report import outcome_line, run_progress, verdict_table
+        from rotorsweep.runup import run_case
+
         with run_progress(loaded.run.duration, enabled=not (quiet or as_json)) as progress:
             summary = run_case(loaded, output, progress)
     except KeyboardInterrupt:
