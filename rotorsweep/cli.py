@@ -210,7 +210,10 @@ def modes(
     case: CaseArg,
     output: Annotated[Path, typer.Option("-o", "--output", help="HDF5 file to write.")] = Path("modes.h5"),
     as_json: Annotated[
-        bool, typer.Option("--json", help="Print only a JSON summary (rad/s) on stdout instead of the table.")
+        bool,
+        typer.Option(
+            "--json", help="Print only a JSON summary (rad/s) on stdout, not the table; on error {error, exit_code}."
+        ),
     ] = False,
     overrides: SetOption = None,
 ) -> None:
@@ -238,7 +241,9 @@ def modes(
 def run(
     case: CaseArg,
     output: Annotated[Path, typer.Option("-o", "--output", help="HDF5 result file to write.")] = Path("run.h5"),
-    as_json: Annotated[bool, typer.Option("--json", help="Print only the JSON verdict on stdout.")] = False,
+    as_json: Annotated[
+        bool, typer.Option("--json", help="Print only the JSON verdict on stdout; on error {error, exit_code}.")
+    ] = False,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar and no table.")] = False,
     overrides: SetOption = None,
 ) -> None:
