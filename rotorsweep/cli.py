@@ -1,32 +1,88 @@
 """Command-line interface. Thin: it loads cases, calls the core and reports errors as exit codes.
 
 A new command is a function decorated with :func:`command`, taking ``CaseArg`` and ``SetOption``
-parameters and calling :func:`load`; a :class:`CaseError` then exits with ``EXIT_INVALID``
-and a :class:`SolverError` with ``EXIT_SOLVER``, each as one ``error: ...`` line on stderr.
+parameters and calling :func:`load`; a :class:`CaseError` or :class:`OutputError` then exits
+with ``EXIT_INVALID``, a :class:`SolverError` with ``EXIT_SOLVER`` and a failed write with
+``EXIT_OUTPUT``, each as one ``error: ...`` line on stderr (and, under ``--json``, a JSON
+object on stdout).  A command that writes checks its output path with
+:func:`~rotorsweep.h5io.check_output_file` (or ``check_output_dir``) before any work.
 """
 
-from rotorsweep import use_single_threaded_blas
+from rotorsweep import interrupts
+
+interrupts.install(hold=True)  # first of all: SIGINT and SIGTERM wait for the command, then stop it
+
+from rotorsweep import use_single_threaded_blas  # noqa: E402
 
 use_single_threaded_blas()  # before numpy loads
 
-import functools  # noqa: E402
+import contextvars  # noqa: E402
+import errno
+import functools
+import json
+import os
+import sys
+import warnings
 from collections.abc import Callable
 from pathlib import Path
-from typing import Annotated, NoReturn, TypeVar
+from typing import Annotated, Any, NoReturn, TypeVar
 
 import typer
+import typer.core
 from rich.console import Console
 
 from rotorsweep import __version__
 from rotorsweep.case import Case, case_to_toml, load_case
-from rotorsweep.errors import CaseError, SolverError
+from rotorsweep.errors import CaseError, OutputError, OutputWriteError, SolverError
+from rotorsweep.executors import quiet_warnings
 
 EXIT_OK = 0
 EXIT_INVALID = 2
 EXIT_SOLVER = 3
+EXIT_OUTPUT = 4
 EXIT_INTERRUPTED = 130
+WRITE_ERRORS = (errno.ENOSPC, errno.EDQUOT, errno.EFBIG, errno.EROFS, errno.EIO)  # exit 4: nothing was written
+MESSAGE_LIMIT = 1000  # characters of an error line; longer messages are shortened
+
+_json_errors = contextvars.ContextVar("json_errors", default=False)  # the running command has --json
+
+
+# typer >= 0.25 vendors its own click, so click's classes are reached through typer's objects only
+
+
+def _flags_without_type(params: list[Any]) -> list[Any]:
+    """Flags take no value: an empty metavar keeps typer's help from showing ``<bool>`` after them."""
+    for param in params:
+        if getattr(param, "is_flag", False) and param.metavar is None:
+            param.metavar = ""
+    return params
+
+
+class Command(typer.core.TyperCommand):
+    """A command whose help shows flags without a type, and whose usage errors under ``--json`` are JSON too."""
+
+    def get_params(self, ctx: Any) -> list[Any]:
+        return _flags_without_type(super().get_params(ctx))
+
+    def parse_args(self, ctx: Any, args: list[str]) -> list[str]:
+        as_json = "--json" in args
+        try:
+            return super().parse_args(ctx, args)
+        except Exception as exc:  # click's UsageError: shown by typer on stderr, exit 2
+            if as_json and hasattr(exc, "format_message"):
+                typer.echo(json.dumps(error_object(exc.format_message(), getattr(exc, "exit_code", EXIT_INVALID))))
+            raise
+
+
+class Group(typer.core.TyperGroup):
+    """The command group, with flags shown without a type."""
+
+    def get_params(self, ctx: Any) -> list[Any]:
+        return _flags_without_type(super().get_params(ctx))
+
 
 app = typer.Typer(
+    cls=Group,
     no_args_is_help=True,
     add_completion=False,
     pretty_exceptions_enable=False,
@@ -50,10 +106,41 @@ ForceOption = Annotated[
 F = TypeVar("F", bound=Callable[..., object])
 
 
-def fail(message: str, code: int) -> NoReturn:
-    """Print ``error: message`` in red on stderr and exit with ``code``."""
-    Console(stderr=True).print(f"error: {message}", style="red", markup=False, highlight=False, soft_wrap=True)
+def shorten(message: str, limit: int = MESSAGE_LIMIT) -> str:
+    """``message``, or its first ``limit`` characters and a note that it was shortened."""
+    if len(message) <= limit:
+        return message
+    return f"{message[:limit]}... (shortened; {len(message)} characters in all)"
+
+
+def error_object(message: str, code: int, details: dict | None = None) -> dict:
+    """What ``--json`` prints on stdout for an error: ``details`` (if any), the message and the exit code."""
+    return {**(details or {}), "error": shorten(message), "exit_code": code}
+
+
+def report(message: str, code: int, details: dict | None = None) -> None:
+    """Print ``error: message`` in red on stderr, and its JSON object on stdout under ``--json``."""
+    Console(stderr=True).print(f"error: {shorten(message)}", style="red", markup=False, highlight=False, soft_wrap=True)
+    if _json_errors.get():
+        typer.echo(json.dumps(error_object(message, code, details)))
+
+
+def fail(message: str, code: int, details: dict | None = None) -> NoReturn:
+    """:func:`report` the error and exit with ``code``."""
+    report(message, code, details)
     raise typer.Exit(code)
+
+
+def fail_write(message: str) -> NoReturn:
+    """Report a failed write and exit; at once (``os._exit``) if HDF5 holds a file it would crash closing."""
+    from rotorsweep.h5io import unclosable_files
+
+    report(message, EXIT_OUTPUT)
+    if unclosable_files():
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(EXIT_OUTPUT)
+    raise typer.Exit(EXIT_OUTPUT)
 
 
 def load(path: Path, overrides: list[str] | None) -> Case:
@@ -67,16 +154,35 @@ def command(name: str | None = None, **options: object) -> Callable[[F], F]:
     def register(func: F) -> F:
         @functools.wraps(func)
         def guarded(*args: object, **kwargs: object) -> object:
+            _json_errors.set(bool(kwargs.get("as_json")))
             try:
-                return func(*args, **kwargs)
-            except CaseError as exc:
+                interrupts.start()
+            except KeyboardInterrupt:
+                fail("interrupted before the command started: no file written", EXIT_INTERRUPTED)
+            try:
+                with warnings.catch_warnings():
+                    quiet_warnings()
+                    return func(*args, **kwargs)
+            except typer.Exit:
+                raise
+            except (CaseError, OutputError) as exc:
                 fail(str(exc), EXIT_INVALID)
             except SolverError as exc:
                 fail(str(exc), EXIT_SOLVER)
+            except OutputWriteError as exc:
+                fail_write(str(exc))
+            except OSError as exc:
+                if exc.errno not in WRITE_ERRORS:
+                    raise
+                fail(str(exc), EXIT_OUTPUT)  # writing a CSV or a figure failed
             except KeyboardInterrupt:
                 fail("interrupted", EXIT_INTERRUPTED)
+            except Exception as exc:  # a bug: the traceback follows on stderr, exit 1
+                if _json_errors.get():
+                    typer.echo(json.dumps(error_object(f"internal error: {type(exc).__name__}: {exc}", 1)))
+                raise
 
-        app.command(name, **options)(guarded)
+        app.command(name, cls=Command, **options)(guarded)
         return func
 
     return register
@@ -108,20 +214,23 @@ def modes(
     case: CaseArg,
     output: Annotated[Path, typer.Option("-o", "--output", help="HDF5 file to write.")] = Path("modes.h5"),
     as_json: Annotated[
-        bool, typer.Option("--json", help="Print only a JSON summary (rad/s) on stdout instead of the table.")
+        bool,
+        typer.Option(
+            "--json", help="Print only a JSON summary (rad/s) on stdout, not the table; on error {error, exit_code}."
+        ),
     ] = False,
     overrides: SetOption = None,
     force: ForceOption = False,
 ) -> None:
     """Natural frequencies, Campbell diagram and critical speeds (up to modes.max_speed) of the linear rotor."""
-    import json
-
     from rotorsweep import guards
+    from rotorsweep.h5io import check_output_file
     from rotorsweep.modal import modal_analysis, summary
     from rotorsweep.model import build_model
     from rotorsweep.modes_io import modes_table, write_modes
 
     loaded = load(case, overrides)
+    check_output_file(output, [case])
     guards.check_modes(loaded, output, force)
     settings = loaded.modes
     try:
@@ -139,36 +248,59 @@ def modes(
 def run(
     case: CaseArg,
     output: Annotated[Path, typer.Option("-o", "--output", help="HDF5 result file to write.")] = Path("run.h5"),
-    as_json: Annotated[bool, typer.Option("--json", help="Print only the JSON verdict on stdout.")] = False,
+    as_json: Annotated[
+        bool, typer.Option("--json", help="Print only the JSON verdict on stdout; on error {error, exit_code}.")
+    ] = False,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar and no table.")] = False,
     overrides: SetOption = None,
     force: ForceOption = False,
 ) -> None:
     """Run the nonlinear run-up and write time histories, critical speeds and verdicts to HDF5."""
-    import json
-    import signal
+    before = file_identity(output)
+    try:
+        from rotorsweep.h5io import check_output_file
 
-    from rotorsweep import guards
-    from rotorsweep.report import outcome_line, run_progress, verdict_table
-    from rotorsweep.runup import plan_run, run_case
+        loaded = load(case, overrides)
+        check_output_file(output, [case])
+        from rotorsweep import guards
+        from rotorsweep.report import outcome_line, run_progress, verdict_table
+        from rotorsweep.runup import plan_run, run_case
 
-    loaded = load(case, overrides)
-    guards.check_run(loaded, output, force)
-    plan = plan_run(loaded)
-    guards.check_run_effort(loaded, plan, force)
-    signal.signal(signal.SIGTERM, signal.default_int_handler)  # a killed batch job still leaves its file
-    with run_progress(loaded.run.duration, enabled=not (quiet or as_json)) as progress:
-        summary = run_case(loaded, output, progress, plan)
-    if as_json:
+        guards.check_run(loaded, output, force)
+        plan = plan_run(loaded)
+        guards.check_run_effort(loaded, plan, force)
+        with run_progress(loaded.run.duration, enabled=not (quiet or as_json)) as progress:
+            summary = run_case(loaded, output, progress, plan)
+    except KeyboardInterrupt:
+        fail(interrupted_message(output, before), EXIT_INTERRUPTED)
+    failed = summary.outcome == "failed"
+    if as_json and not failed:
         typer.echo(json.dumps(summary.as_json()))
-    elif not quiet:
+    elif not (quiet or as_json):
         console = Console()
         if summary.verdict is not None:
             console.print(verdict_table(summary.verdict, title=loaded.title))
         console.print(outcome_line(summary.outcome, summary.verdict.final_speed if summary.verdict else None))
         console.print(f"wrote {output} ({summary.wall_time:.1f} s)")
-    if summary.outcome == "failed":
-        fail(summary.message, EXIT_SOLVER)
+    if failed:
+        fail(summary.message, EXIT_SOLVER, summary.as_json())
+
+
+def file_identity(path: Path) -> tuple[int, int] | None:
+    """``(inode, mtime)`` of ``path``, None if there is none: tells whether a run replaced the file."""
+    try:
+        stat = path.stat()
+    except OSError:
+        return None
+    return stat.st_ino, stat.st_mtime_ns
+
+
+def interrupted_message(output: Path, before: tuple[int, int] | None) -> str:
+    """What an interrupted ``run`` left: its file, or none if it stopped before the integration."""
+    if file_identity(output) != before:
+        return f"interrupted; wrote {output} (see its outcome)"
+    kept = f"; {output} is unchanged" if before is not None else ""
+    return f"interrupted before the integration started: no file written{kept}"
 
 
 @command()
@@ -200,8 +332,10 @@ def waterfall(
     output: Annotated[Path, typer.Option("-o", "--output", help="HDF5 file to write.")] = Path("waterfall.h5"),
 ) -> None:
     """Spectrum of a node's response against spin speed (waterfall) from a run result file."""
+    from rotorsweep.h5io import check_output_file
     from rotorsweep.waterfall import waterfall_file
 
+    check_output_file(output, [result])
     waterfall_file(result, output, node=node, dof=dof, bands=bands)
     typer.echo(f"wrote {output}")
 
@@ -220,9 +354,11 @@ def plot(
     ),
 ) -> None:
     """Plot the paper's figures from result files (examples in docs/gallery.md); needs the plot extra."""
+    from rotorsweep.h5io import check_output_file
     from rotorsweep.plots import parse_window, save
     from rotorsweep.plots import plot as draw
 
+    check_output_file(output, files)
     span = parse_window(window) if window is not None else None
     figure = draw(files, kind, node=node, dof=dof, rpm=rpm, envelope=envelope, window=span)
     save(figure, output)
@@ -233,6 +369,7 @@ JobsOption = Annotated[
     int | None,
     typer.Option("--jobs", "-j", help="Local worker processes (default: all cores).", show_default=False),
 ]
+QuietOption = Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar and no summary lines.")]
 SchedulerOption = Annotated[
     str | None,
     typer.Option(
@@ -261,21 +398,34 @@ def sweep(
     ] = False,
     jobs: JobsOption = None,
     scheduler: SchedulerOption = None,
+    quiet: QuietOption = False,
     overrides: SetOption = None,
 ) -> None:
     """Parameter study: one run file per point and summary.csv/.h5 in DIR; a rerun skips finished points."""
-    from rotorsweep.executors import interruptible, open_runner, progress_bar
+    from rotorsweep.executors import open_runner, progress_bar
+    from rotorsweep.h5io import check_output_dir
     from rotorsweep.sweep import build_study, describe, run_sweep
 
     study = build_study(case, vary, zipped, overrides or ())
-    interruptible()  # SIGTERM too stops the study; finished points are kept, running ones redone
-    with open_runner(jobs, scheduler) as runner, progress_bar("sweep", len(study.points)) as progress:
-        result = run_sweep(study, output, runner, progress)
-    typer.echo(describe(result))
+    check_output_dir(output, [case])
+    try:
+        with open_runner(jobs, scheduler) as runner, progress_bar("sweep", len(study.points), quiet) as progress:
+            result = run_sweep(study, output, runner, progress)
+    except KeyboardInterrupt:
+        fail(study_interrupted_message(output / "summary.csv"), EXIT_INTERRUPTED)
+    if not quiet:
+        typer.echo(describe(result))
     failed = result.count("failed")
     if failed:
         summary = output / "summary.csv"
         fail(f"{failed} of {len(result.rows)} points failed: see the message column of {summary}", EXIT_SOLVER)
+
+
+def study_interrupted_message(summary: Path) -> str:
+    """What a stopped sweep left: its summary, with the points not finished marked, or nothing yet."""
+    if summary.is_file():
+        return f"interrupted; {summary} marks the points not finished; rerun to resume"
+    return "interrupted before any point ran"
 
 
 @command()
@@ -299,18 +449,24 @@ def boundary(
     ] = Path("boundary"),
     jobs: JobsOption = None,
     scheduler: SchedulerOption = None,
+    quiet: QuietOption = False,
     overrides: SetOption = None,
 ) -> None:
     """Stability boundary: per varied value, the smallest search value whose run passes critical speed K."""
     from rotorsweep.boundary import build_boundary, describe, run_boundary
-    from rotorsweep.executors import interruptible, open_runner, progress_bar
+    from rotorsweep.executors import open_runner, progress_bar
+    from rotorsweep.h5io import check_output_dir
 
     study = build_boundary(case, critical, vary, search, tol, overrides or ())
-    interruptible()
-    with open_runner(jobs, scheduler) as runner, progress_bar("boundary", study.expected_runs) as progress:
-        result = run_boundary(study, output, runner, progress)
-    for line in describe(result):
-        typer.echo(line)
+    check_output_dir(output, [case])
+    try:
+        with open_runner(jobs, scheduler) as runner, progress_bar("boundary", study.expected_runs, quiet) as bar:
+            result = run_boundary(study, output, runner, bar)
+    except KeyboardInterrupt:
+        fail("interrupted; the finished runs are kept: rerun to resume", EXIT_INTERRUPTED)
+    if not quiet:
+        for line in describe(result):
+            typer.echo(line)
     failed = sum(bool(s.error) for s in result.searches)
     if failed:
         table = output / "boundary.csv"
