@@ -224,7 +224,7 @@ def test_an_interrupt_before_the_integration_leaves_the_previous_file(case_file,
     output = tmp_path / "x.h5"
     output.write_bytes(b"previous result")
 
-    def interrupted_setup(case, path, progress=None):
+    def interrupted_setup(case, path, progress=None, plan=None):
         raise KeyboardInterrupt
 
     monkeypatch.setattr("rotorsweep.runup.run_case", interrupted_setup)
