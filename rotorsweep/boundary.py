@@ -133,7 +133,8 @@ def find_threshold(passes: Callable[[float], bool], low: float, high: float, tol
 
 def passes_critical(row: Row, critical: int) -> bool:
     """Whether the run of ``row`` passed forward critical speed number ``critical`` (1 = lowest)."""
-    return critical in row["index"] and row["passed"][row["index"].index(critical)]
+    going_up = [passed for k, d, passed in zip(row["index"], row["direction"], row["passed"]) if k == critical and d > 0]
+    return bool(going_up) and going_up[0]
 
 
 def judge_step(search: Search, value: float, row: Row, critical: int) -> Search:

@@ -3,7 +3,7 @@
 ``--vary KEY=V1,V2,...`` takes the key paths of ``--set`` and TOML values.  Every point's case
 is resolved and validated before any runs.  A point is the pure function
 :func:`run_point` ``(case_toml, output_path) -> row``, so it runs on any worker.  A point whose
-file already holds a completed run (passed, captured or incomplete) of the same resolved case
+file already holds a completed run (stopped, passed, captured or incomplete) of the same resolved case
 (equal ``case_hash``) is not run again.  Layout of the files: docs/studies.md.
 """
 
@@ -34,7 +34,7 @@ from .h5io import atomic_h5, dataset, exclusive, string_attr
 from .results import RunFile, read_run
 from .runup import run_case
 
-COMPLETED = ("passed", "captured", "incomplete")
+COMPLETED = ("stopped", "passed", "captured", "incomplete")
 NOT_STARTED = "interrupted before its run-up started"
 STUDY_LOCK = "rotorsweep.lock"  # in a study's directory, held while a sweep or boundary writes there
 SEPARATOR = "__"  # between the KEY=VALUE parts of a point's file name
@@ -251,9 +251,11 @@ def empty_row(outcome: str, message: str = "") -> Row:
         "captured_index": 0,
         "captured_speed": math.nan,
         "index": [],
+        "direction": [],
         "critical_speed": [],
         "passed": [],
         "peak_amplitude": [],
+        "peak_bearing_load": [],
         "wall_time": math.nan,
         "file": "",
     }
@@ -269,9 +271,11 @@ def row_from_run(run: RunFile) -> Row:
             "captured_index": v.captured_index or 0,
             "captured_speed": math.nan if v.captured_speed is None else v.captured_speed,
             "index": [int(i) for i in v.index],
+            "direction": [int(d) for d in v.direction],
             "critical_speed": [float(s) for s in v.criticals],
             "passed": [bool(p) for p in v.passed],
             "peak_amplitude": [float(a) for a in v.peak_amplitude],
+            "peak_bearing_load": [float(f) for f in v.peak_bearing_load],
         }
     return row
 
@@ -322,12 +326,16 @@ class Column:
 
 
 def _per_critical(rows: Sequence[Row], field: str, name: str, units: str) -> list[Column]:
-    """One column per forward critical speed (numbered as in the run files) that any row judged."""
-    numbers = sorted({i for row in rows for i in row["index"]})
+    """One column per passage (a forward critical speed, numbered as in the run files, met going up, or
+    going down: ``_down``) that any row judged."""
+    passages = sorted({p for row in rows for p in zip(row["index"], row["direction"], strict=True)},
+                      key=lambda p: (-p[1], p[0]))
     columns = []
-    for k in numbers:
-        values = [dict(zip(row["index"], row[field], strict=True)).get(k, math.nan) for row in rows]
-        columns.append(Column(column_name(f"{name}_{k}", units), values, units))
+    for k, direction in passages:
+        values = [dict(zip(zip(row["index"], row["direction"]), row[field], strict=True)).get((k, direction), math.nan)
+                  for row in rows]
+        label = f"{name}_{k}" if direction > 0 else f"{name}_{k}_down"
+        columns.append(Column(column_name(label, units), values, units))
     return columns
 
 
@@ -355,6 +363,7 @@ def summary_columns(study: Study, rows: Sequence[Row]) -> list[Column]:
         Column("captured_speed_rad_s", [r["captured_speed"] for r in rows], "rad/s"),
         *_per_critical(rows, "critical_speed", "critical", "rad/s"),
         *_per_critical(rows, "peak_amplitude", "peak", "m"),
+        *_per_critical(rows, "peak_bearing_load", "bearing_load", "N"),
         Column("wall_time_s", [r["wall_time"] for r in rows], "s"),
         Column("file", [r["file"] for r in rows], None),
         Column("message", [r["message"] for r in rows], None),

@@ -119,11 +119,13 @@ def test_a_failed_run_stops_the_search():
 
 
 def test_passing_means_the_numbered_critical_was_passed():
-    row = {"index": [2, 3], "passed": [True, False]}  # a run starting above the 1st critical
+    row = {"index": [2, 3], "direction": [1, 1], "passed": [True, False]}  # a run starting above the 1st critical
     assert passes_critical(row, 2)
     assert not passes_critical(row, 3)
     assert not passes_critical(row, 1)  # not within reach
     assert not passes_critical(row, 4)
+    tripped = {"index": [1, 2, 2, 1], "direction": [1, 1, -1, -1], "passed": [True, False, True, True]}
+    assert passes_critical(tripped, 1) and not passes_critical(tripped, 2)  # going up decides
 
 
 # --- fits and parsing --------------------------------------------------------------------------
