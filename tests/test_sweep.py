@@ -214,11 +214,12 @@ def test_local_pool_and_dask_cluster_give_identical_summaries(case_file, tmp_pat
         assert row["captured_index"] == "0" and row["captured_speed_rad_s"] == ""
     # 3000 rad/s^2 for 0.2 s reaches 600 rad/s: through the 2nd critical (304 rad/s), 1500 only the 1st
     assert [bool(r["peak_2_m"]) for r in rows] == [False, True, False, True]
+    assert [bool(r["bearing_load_2_N"]) for r in rows] == [False, True, False, True]
     assert float(rows[1]["final_speed_rad_s"]) == pytest.approx(600.0, rel=1e-3)
 
     table = xr.open_dataset(tmp_path / "dask" / "summary.h5", engine="h5netcdf")
     assert table.sizes == {"point": 4}
-    assert table["peak_1_m"].attrs["units"] == "m"
+    assert table["peak_1_m"].attrs["units"] == "m" and table["bearing_load_1_N"].attrs["units"] == "N"
     assert table["final_speed_rad_s"].attrs["units"] == "rad/s"
     assert table["unbalance.0.mass_kg"].attrs["units"] == "kg"
     assert list(table["outcome"].values) == ["passed"] * 4
