@@ -441,6 +441,35 @@ def plot_boundary(file: str | Path):
     return fig
 
 
+def plot_torque(file: str | Path, rpm: bool = False):
+    """Drive and load torque (N m) against spin speed along a run, with the critical speeds judged.
+
+    A trip shows as the drive torque dropping to 0; where a controlled drive's limit clips its
+    controller, the drive torque is marked.
+    """
+    path = Path(file)
+    with open_result(path, "run") as f:
+        require_samples(f, path)
+        if "spin/drive_torque" not in f:
+            raise CaseError(f"{path}: this run file records no torques (written before rotorsweep 0.2)")
+        speed, drive, load = (as_array(f[name]) for name in ("spin/speed", "spin/drive_torque", "spin/load_torque"))
+        limited = as_array(f["spin/torque_limited"]).astype(bool) if "spin/torque_limited" in f else None
+        judged = as_array(f["verdict/critical_speed"]) if "verdict" in f else np.empty(0)
+        title = _title([_case(path, "run")])
+    unit, factor = _speed_units(rpm)
+    fig, (ax,) = _figure(title)
+    ax.plot(speed * factor, drive, lw=0.8, label="drive torque")
+    ax.plot(speed * factor, load, lw=0.8, label="load torque")
+    if limited is not None and limited.any():
+        ax.plot(speed[limited] * factor, drive[limited], ".", ms=2, label="drive torque at its limit")
+    for critical in np.unique(judged):
+        ax.axvline(critical * factor, color=GREY, ls=":", lw=1)
+    ax.set_xlabel(f"spin speed ({unit})")
+    ax.set_ylabel("torque (N m)")
+    ax.legend(fontsize="small")
+    return fig
+
+
 PLOTS = {
     "time": plot_time,
     "spin": plot_spin,
@@ -449,6 +478,7 @@ PLOTS = {
     "modes": plot_modes,
     "waterfall": plot_waterfall,
     "boundary": plot_boundary,
+    "torque": plot_torque,
 }
 OVERLAY = ("time", "spin", "orbit")
 

@@ -224,6 +224,7 @@ def run_case(case: Case, output: str | Path, progress: Progress | None = None, p
     stats = {"nfev": 0, "njev": 0, "nlu": 0}
     verdict, held_since = None, float("nan")
     with atomic_h5(output) as f:
+        string_attr(f, "kind", "run")
         string_attr(f, "case", case_to_toml(case))
         string_attr(f, "case_hash", case_hash(case))
         string_attr(f, "method", formulation.method)

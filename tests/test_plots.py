@@ -348,6 +348,7 @@ def test_cli_renders_every_kind(files, tmp_path):
         ("modes", files["modes"], []),
         ("waterfall", files["run"], ["--dof", "whirl"]),
         ("boundary", tmp_path / "boundary.h5", []),
+        ("torque", files["run"], ["--rpm"]),
     ]:
         out = tmp_path / f"{kind}.png"
         result = runner.invoke(cli.app, ["plot", str(path), "--kind", kind, *extra, "-o", str(out)])
