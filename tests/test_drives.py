@@ -67,14 +67,18 @@ def test_induction_motor_above_synchronous_speed_brakes(jeffcott, tmp_path):
     assert np.all(np.diff(res.speed) < 0) and 100.0 < res.speed[-1] < 101.0
 
 
-@pytest.mark.parametrize("points", [2, 4], ids=["extrapolated", "interpolated"])
-def test_torque_curve_of_a_straight_line_is_the_linear_motor(jeffcott, tmp_path, points):
-    """A table of a straight line T = T_s (1 - w/w_0): PCHIP reproduces it, and beyond the last point
-    (40 rad/s with 2 points) the last segment's slope continues; ``w = w_0 (1 - e^{-t T_s/(J w_0)})``."""
+@pytest.mark.parametrize("points", [0, 2, 4], ids=["motor", "curve-extrapolated", "curve-interpolated"])
+def test_linear_motor_and_the_torque_curve_of_a_straight_line(jeffcott, tmp_path, points):
+    """``T = T_s (1 - w/w_0)``: the motor kind, and a table of that straight line (PCHIP reproduces it, and
+    beyond the last point, 40 rad/s with 2 points, the last segment's slope continues):
+    ``w = w_0 (1 - e^{-t T_s/(J w_0)})``."""
     stall, free = 0.2, 100.0
-    speeds = list(np.linspace(0.0, 40.0 if points == 2 else free, points))
-    torques = [stall * (1 - w / free) for w in speeds]
-    res, j = rigid_run(jeffcott, tmp_path, {"kind": "curve", "speeds": speeds, "torques": torques}, duration=3.0)
+    if points:
+        speeds = list(np.linspace(0.0, 40.0 if points == 2 else free, points))
+        drive = {"kind": "curve", "speeds": speeds, "torques": [stall * (1 - w / free) for w in speeds]}
+    else:
+        drive = {"kind": "motor", "stall_torque": stall, "no_load_speed": free}
+    res, j = rigid_run(jeffcott, tmp_path, drive, duration=3.0)
     expected = free * (1 - np.exp(-res.t * stall / (j * free)))
     np.testing.assert_allclose(res.speed, expected, rtol=1e-7, atol=1e-7)
     assert res.speed[-1] > 40.0
