@@ -23,7 +23,6 @@ CASES = ["paper_table2", "paper_induction", "paper_curve", "paper_controlled", "
 
 def rhs_costs(calls: int = 20000, repeats: int = 7) -> dict[str, float]:
     """Median time (µs) of one right-hand-side call per drive and load."""
-    import numpy as np
 
     from rotorsweep.case import load_case
     from rotorsweep.drive import (ConstantTorque, ControlledSpeed, InductionMotor, Motor, SoftStart, SpinLoad,

@@ -33,3 +33,17 @@ def test_a_spin_held_in_a_band_is_captured_there():
     assert verdict.outcome == "captured"
     assert verdict.captured_index == 2 and verdict.captured_speed == 20.5
     assert list(verdict.passed) == [True, False, False]
+
+
+def test_a_trip_makes_passages_going_up_and_then_down():
+    """Nominal speed up to 25 rad/s until the trip at 1 s, then down to 0: criticals 10 and 20 are met
+    going up (in that order) and going down (20, then 10); 30 is never reached."""
+    t = np.linspace(0.0, 2.0, 201)
+    nominal = np.where(t <= 1.0, 25.0 * t, 25.0 * (2.0 - t))
+    passages = passages_within_reach(np.array([10.0, 20.0, 30.0]), t, nominal, (1.0,))
+    assert [(p.critical, p.direction, p.start, p.stop) for p in passages] == [
+        (0, 1, 0.0, 1.0), (1, 1, 0.0, 1.0), (1, -1, 1.0, np.inf), (0, -1, 1.0, np.inf)]
+    tracker = PassageTracker(np.array([10.0, 20.0, 30.0]), passages, band=0.15)
+    tracker.update(t, nominal, np.full((t.size, 1), 1e-4), np.ones((t.size, 2)))
+    np.testing.assert_allclose(tracker.passage_time, [0.4, 0.8, 1.2, 1.6], rtol=1e-12)
+    assert tracker.passed().all()
