@@ -274,6 +274,30 @@ class Verdict(_Frozen):
     capture_revolutions: Real = _quantity(20.0, unit="rev", gt=0)
 
 
+class Response(_Frozen):
+    """Steady 1X unbalance response (``rotorsweep response``) on a grid of spin speeds.
+
+    The grid is ``points`` equal steps up to ``max_speed`` (``modes.max_speed`` when not given),
+    or the explicit ``speeds``; either way it is refined around every forward critical speed.
+    """
+
+    max_speed: Real | None = _quantity(None, unit="rad/s", gt=0)
+    points: Int = Field(600, ge=2)
+    speeds: tuple[Real, ...] | None = _quantity(None, unit="rad/s")
+    operating_speed: Real | None = _quantity(None, unit="rad/s", gt=0)
+
+    @model_validator(mode="after")
+    def _one_grid(self) -> Response:
+        if self.speeds is not None and self.max_speed is not None:
+            raise ValueError("give response.speeds (rad/s) or response.max_speed (rad/s), not both")
+        if self.speeds is not None and not self.speeds:
+            raise ValueError("response.speeds must list at least one spin speed > 0 (rad/s)")
+        for index, speed in enumerate(self.speeds or ()):
+            if not speed > 0:
+                raise ValueError(f"response.speeds.{index} = {speed!r} is not allowed: expected a speed > 0 (rad/s)")
+        return self
+
+
 _Z_SLACK = 1e-9
 """Relative tolerance on z at the shaft ends, so z = 1.2 m is on a shaft of sections 0.4 m + 0.8 m."""
 
@@ -305,6 +329,7 @@ class Case(_Frozen):
     run: Run = Run()
     modes: Modes = Modes()
     verdict: Verdict = Verdict()
+    response: Response = Response()
 
     @model_validator(mode="after")
     def _located_on_shaft(self) -> Case:
