@@ -300,3 +300,26 @@ def boundary(
     if failed:
         table = output / "boundary.csv"
         fail(f"{failed} of {len(result.searches)} searches stopped on a failed run: see {table}", EXIT_SOLVER)
+
+
+@command()
+def response(
+    case: CaseArg,
+    output: Annotated[Path, typer.Option("-o", "--output", help="HDF5 file to write.")] = Path("response.h5"),
+    as_json: Annotated[bool, typer.Option("--json", help="Print only the JSON summary (SI) on stdout.")] = False,
+    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No table.")] = False,
+    overrides: SetOption = None,
+) -> None:
+    """Steady 1X unbalance response, API 684 figures per critical speed and the run-up prediction (linear)."""
+    import json
+
+    from rotorsweep.response_io import compute_response, response_table, summary, write_response
+
+    loaded = load(case, overrides)
+    result = compute_response(loaded)
+    write_response(output, loaded, result)
+    if as_json:
+        typer.echo(json.dumps(summary(result)))
+    elif not quiet:
+        Console().print(response_table(result))
+        typer.echo(f"wrote {output}")

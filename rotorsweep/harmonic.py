@@ -91,3 +91,20 @@ def tracked_1x(t: np.ndarray, angle: np.ndarray, x: np.ndarray, at: float, revol
     design = np.column_stack([c, -s, tau * c, -tau * s, np.ones_like(tau), tau])
     coefficients = np.linalg.lstsq(design, x[inside].reshape(tau.size, -1), rcond=None)[0]
     return (coefficients[0] + 1j * coefficients[1]).reshape(x.shape[1:])
+
+
+def response_function(model: RotorModel):
+    """``X(speeds)``: :func:`steady_response` of the full model with its operators assembled once.
+
+    ``Z(W) = K + i W C + W^2 (i G - M)``; for the many small solves of a peak or crossing search.
+    """
+    stiffness, damping = model.stiffness, model.damping.astype(complex)
+    quadratic = 1j * model.gyroscopic - model.linear_mass()
+    force = unbalance_vector(model)
+
+    def response(speeds) -> np.ndarray:
+        w = np.asarray(speeds, dtype=float)
+        z = stiffness + w[:, None, None] * (1j * damping + w[:, None, None] * quadratic)
+        return w[:, None] ** 2 * np.linalg.solve(z, np.broadcast_to(force, z.shape[:2])[..., None])[..., 0]
+
+    return response

@@ -1,0 +1,351 @@
+"""``rotorsweep response``: the case translated into arrays, and the result on disk and on the console.
+
+File layout (every dataset has a ``units`` attribute and named dimensions, netCDF-readable:
+``xarray.open_dataset(path, engine="h5netcdf")`` and ``group="criticals"`` etc.; complex
+amplitudes ``X`` of ``x = Re(X e^{i psi})`` are stored as ``_real`` and ``_imag``)::
+
+    /            attrs rotorsweep_version, kind = "response", case (resolved TOML), case_hash,
+                 outcome, captured_index, captured_speed, operating_speed
+                 speed (speed) rad/s, node (node) 1, bearing_number (bearing_number) 1,
+                 critical (critical) 1: dimension scales
+                 amplitude, minor_axis (speed, node) m; phase (speed, node) rad;
+                 bearing_load (speed, bearing_number) N; resistive_torque, drive_torque,
+                 load_torque (speed) N m
+    nodes/z      (node) m
+    response/    u_real, u_imag, v_real, v_imag (speed, node) m; phi_*, theta_* (speed, node) rad
+    bearing/     force_x_real, force_x_imag, force_y_real, force_y_imag (speed, bearing_number) N
+    criticals/   speed, peak_speed, resistive_torque_peak_speed (critical) rad/s; damping_ratio,
+                 amplification_factor, peak_node, within_reach, capture_unbalance_scale (critical) 1;
+                 peak_amplitude (critical) m; separation_margin (critical) %;
+                 resistive_torque_peak, pass_torque (critical) N m;
+                 node_peak_speed, node_half_power_low, node_half_power_high (critical, node) rad/s;
+                 node_peak_amplitude (critical, node) m; node_amplification_factor (critical, node) 1
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import h5py
+import numpy as np
+from rich.table import Table
+
+from .case import Case, case_hash, case_to_toml
+from .drive import drive_from_case, load_from_case
+from .errors import CaseError
+from .fem import DOFS_PER_NODE, PHI, THETA, U, V
+from .h5io import as_array, atomic_h5, dataset, read_string_attr, string_attr
+from .modal import critical_speeds
+from .model import RotorModel, build_model
+from .reduction import modal_basis
+from .response import (
+    Prediction,
+    Resonance,
+    SteadyWhirl,
+    capture_unbalance_scale,
+    predict,
+    resistive_torque_function,
+    resonances,
+    speed_grid,
+    steady_whirl,
+)
+
+KIND = "response"
+CRITICAL_BASIS_RATIO = 5.0  # critical speeds on the modes below 5 x the top speed (24 at least), as `run` finds them
+CRITICAL_BASIS_MODES = 24
+NOMINAL_SAMPLES = 201  # samples of the nominal speed history judging reach, as in `run`
+
+
+@dataclass(frozen=True)
+class ResponseResult:
+    """Everything ``rotorsweep response`` computes for one case.
+
+    ``z`` node positions (m); ``whirl`` the linear 1X response; ``resonances`` one per forward
+    critical speed up to the top speed; ``within_reach`` (bool per critical) by the nominal speed
+    of ``run.duration``; ``drive_torque`` (NaN for a prescribed speed or no drive) and
+    ``load_torque`` (N m) on the speeds; ``prediction`` None without a torque drive;
+    ``capture_scale`` (1) per critical (:func:`response.capture_unbalance_scale`);
+    ``operating_speed`` (rad/s) or None.
+    """
+
+    z: np.ndarray
+    whirl: SteadyWhirl
+    resonances: list[Resonance]
+    within_reach: np.ndarray
+    drive_torque: np.ndarray
+    load_torque: np.ndarray
+    prediction: Prediction | None
+    capture_scale: np.ndarray
+    operating_speed: float | None
+
+
+def base_speeds(case: Case) -> np.ndarray:
+    """The case's explicit ``response.speeds``, or ``response.points`` equal steps up to the top speed (rad/s)."""
+    settings = case.response
+    if settings.speeds is not None:
+        return np.array(settings.speeds, dtype=float)
+    top = settings.max_speed if settings.max_speed is not None else case.modes.max_speed
+    return np.linspace(0.0, top, settings.points + 1)[1:]
+
+
+def _per_speed(function, speeds: np.ndarray) -> np.ndarray:
+    """``function(W)`` of one float speed (rad/s) evaluated at every speed, in the shape of ``speeds``."""
+    return np.array([function(float(w)) for w in np.ravel(speeds)], dtype=float).reshape(np.shape(speeds))
+
+
+def within_reach(case: Case, model: RotorModel, criticals: np.ndarray) -> np.ndarray:
+    """Forward critical speeds swept by the nominal (rigid-rotor) speed over ``run.duration``, as `run` judges."""
+    law = drive_from_case(case, model.polar_inertia)
+    load = load_from_case(case)
+    nominal = law.nominal_speed(np.linspace(0.0, case.run.duration, NOMINAL_SAMPLES), model.polar_inertia, load.coulomb)
+    return (criticals >= nominal.min()) & (criticals <= nominal.max())
+
+
+def _has_drive(case: Case) -> bool:
+    try:
+        case.require_drive()
+    except CaseError:
+        return False
+    return True
+
+
+def compute_response(case: Case) -> ResponseResult:
+    """The linear steady response of the case, its figures per critical speed and its run-up prediction."""
+    model = build_model(case)
+    base = base_speeds(case)
+    top = float(base.max())
+    basis = modal_basis(model, CRITICAL_BASIS_RATIO * top, min_modes=CRITICAL_BASIS_MODES)
+    found = critical_speeds(model, max_speed=top, basis=basis)
+    forward = found.whirl > 0
+    criticals, zetas = found.speed[forward], found.damping_ratio[forward]
+    speeds = speed_grid(base, criticals, zetas)
+    whirl = steady_whirl(model, speeds)
+
+    load = load_from_case(case)
+
+    def load_torque(speeds: np.ndarray) -> np.ndarray:
+        return _per_speed(lambda s: load.torque(s, 1), speeds)
+
+    found_resonances = resonances(model, whirl, criticals, zetas, load_torque)
+    loads = load_torque(speeds)
+
+    nan = np.full(speeds.size, np.nan)
+    if not _has_drive(case):
+        return ResponseResult(
+            model.mesh.z, whirl, found_resonances, np.zeros(criticals.size, dtype=bool), nan, loads, None,
+            np.full(criticals.size, np.nan), case.response.operating_speed,
+        )
+    law = drive_from_case(case, model.polar_inertia)
+    reach = within_reach(case, model, criticals)
+    start = case.drive.initial_speed
+    if law.prescribed:
+        return ResponseResult(
+            model.mesh.z, whirl, found_resonances, reach, nan, loads, Prediction("passed"),
+            np.full(criticals.size, np.nan), case.response.operating_speed,
+        )
+    steady_time = case.run.duration  # a drive whose torque depends on time is taken at the end of the run
+    resistive = resistive_torque_function(model)
+
+    def drive_torque(speeds: np.ndarray) -> np.ndarray:
+        return _per_speed(lambda s: law.torque(steady_time, s), speeds)
+
+    def net_torque(speeds: np.ndarray) -> np.ndarray:
+        return drive_torque(speeds) - load_torque(speeds) - resistive(speeds)
+
+    prediction = predict(speeds, net_torque, criticals, reach, start)
+    drives = drive_torque(speeds)
+    scale = capture_unbalance_scale(speeds, whirl.resistive_torque, drives - loads, criticals, start)
+    return ResponseResult(
+        model.mesh.z, whirl, found_resonances, reach, drives, loads, prediction, scale, case.response.operating_speed
+    )
+
+
+def _finite_or_none(value: float) -> float | None:
+    return float(value) if math.isfinite(value) else None
+
+
+def summary(result: ResponseResult) -> dict:
+    """JSON-ready digest (SI units: rad/s, m, N, N m; nodes and critical indices 1-based)."""
+    w = result.whirl
+    prediction = result.prediction
+    return {
+        "speeds": w.speed.tolist(),
+        "nodes": list(range(1, result.z.size + 1)),
+        "amplitude": w.major.tolist(),
+        "bearing_load": w.bearing_load.tolist(),
+        "resistive_torque": w.resistive_torque.tolist(),
+        "criticals": [
+            {
+                "index": r.index,
+                "speed": r.speed,
+                "peak_speed": float(r.peak_speed[r.peak_node]),
+                "peak_amplitude": float(r.peak_amplitude[r.peak_node]),
+                "peak_node": r.peak_node + 1,
+                "amplification_factor": _finite_or_none(r.amplification_factor[r.peak_node]),
+                "separation_margin": _finite_or_none(r.separation_margin(result.operating_speed)),
+                "resistive_torque_peak": r.resistive_torque_peak,
+                "pass_torque": r.pass_torque,
+                "within_reach": bool(reach),
+                "capture_unbalance_scale": _finite_or_none(scale),
+            }
+            for r, reach, scale in zip(result.resonances, result.within_reach, result.capture_scale)
+        ],
+        "prediction": None if prediction is None else {
+            "outcome": prediction.outcome,
+            "captured_index": prediction.captured_index or None,
+            "captured_speed": _finite_or_none(prediction.captured_speed),
+        },
+    }
+
+
+def _put(group: h5py.Group, name: str, data, units: str, dims: tuple[str, ...]) -> h5py.Dataset:
+    """:func:`h5io.dataset`, with the dims that are not scales of ``group`` attached to the root's."""
+    ds = dataset(group, name, data, units, dims)
+    for axis, dim in enumerate(dims):
+        if dim != name and dim not in group:
+            ds.dims[axis].attach_scale(group.file[dim])
+    return ds
+
+
+def _put_complex(group: h5py.Group, name: str, data: np.ndarray, units: str, dims: tuple[str, ...]) -> None:
+    _put(group, name + "_real", data.real, units, dims)
+    _put(group, name + "_imag", data.imag, units, dims)
+
+
+def _read_complex(group: h5py.Group, name: str) -> np.ndarray:
+    return as_array(group[name + "_real"]) + 1j * as_array(group[name + "_imag"])
+
+
+def _column(shape, values) -> np.ndarray:
+    """``values`` as a float array of ``shape`` (one row per critical, also when there is none)."""
+    return np.array(values, dtype=float).reshape(shape)
+
+
+def write_response(path: str | Path, case: Case, result: ResponseResult) -> None:
+    """Write ``result`` (and the resolved ``case``) to ``path`` atomically."""
+    w = result.whirl
+    with atomic_h5(path) as f:
+        string_attr(f, "kind", KIND)
+        string_attr(f, "case", case_to_toml(case))
+        string_attr(f, "case_hash", case_hash(case))
+        p = result.prediction
+        string_attr(f, "outcome", "none" if p is None else p.outcome)
+        f.attrs["captured_index"] = 0 if p is None else p.captured_index
+        f.attrs["captured_speed"] = np.nan if p is None else p.captured_speed
+        f.attrs["operating_speed"] = np.nan if result.operating_speed is None else result.operating_speed
+        f.attrs["units"] = "captured_speed, operating_speed: rad/s; captured_index: 1"
+
+        dataset(f, "speed", w.speed, "rad/s", ("speed",))
+        dataset(f, "node", np.arange(1, result.z.size + 1), "1", ("node",))
+        dataset(f, "bearing_number", np.arange(1, w.bearing_force.shape[1] + 1), "1", ("bearing_number",))
+        dataset(f, "critical", np.array([r.index for r in result.resonances], dtype=int), "1", ("critical",))
+        dataset(f, "amplitude", w.major, "m", ("speed", "node"))
+        dataset(f, "minor_axis", w.minor, "m", ("speed", "node"))
+        dataset(f, "phase", w.phase, "rad", ("speed", "node"))
+        dataset(f, "bearing_load", w.bearing_load, "N", ("speed", "bearing_number"))
+        dataset(f, "resistive_torque", w.resistive_torque, "N m", ("speed",))
+        dataset(f, "drive_torque", result.drive_torque, "N m", ("speed",))
+        dataset(f, "load_torque", result.load_torque, "N m", ("speed",))
+        _put(f.create_group("nodes"), "z", result.z, "m", ("node",))
+
+        g = f.create_group("response")
+        for name, component, units in (("u", U, "m"), ("v", V, "m"), ("phi", PHI, "rad"), ("theta", THETA, "rad")):
+            _put_complex(g, name, w.x[:, component::DOFS_PER_NODE], units, ("speed", "node"))
+        g = f.create_group("bearing")
+        _put_complex(g, "force_x", w.bearing_force[..., 0], "N", ("speed", "bearing_number"))
+        _put_complex(g, "force_y", w.bearing_force[..., 1], "N", ("speed", "bearing_number"))
+
+        g, rs = f.create_group("criticals"), result.resonances
+        columns = {
+            "speed": (_column(len(rs), [r.speed for r in rs]), "rad/s"),
+            "damping_ratio": (_column(len(rs), [r.damping_ratio for r in rs]), "1"),
+            "peak_speed": (_column(len(rs), [r.peak_speed[r.peak_node] for r in rs]), "rad/s"),
+            "peak_amplitude": (_column(len(rs), [r.peak_amplitude[r.peak_node] for r in rs]), "m"),
+            "peak_node": (np.array([r.peak_node + 1 for r in rs], dtype=int), "1"),
+            "amplification_factor": (_column(len(rs), [r.amplification_factor[r.peak_node] for r in rs]), "1"),
+            "separation_margin": (_column(len(rs), [r.separation_margin(result.operating_speed) for r in rs]), "%"),
+            "resistive_torque_peak": (_column(len(rs), [r.resistive_torque_peak for r in rs]), "N m"),
+            "resistive_torque_peak_speed": (_column(len(rs), [r.resistive_torque_peak_speed for r in rs]), "rad/s"),
+            "pass_torque": (_column(len(rs), [r.pass_torque for r in rs]), "N m"),
+            "capture_unbalance_scale": (_column(len(rs), result.capture_scale), "1"),
+            "within_reach": (result.within_reach.astype(np.int8), "1"),
+        }
+        for name, (data, units) in columns.items():
+            _put(g, name, data, units, ("critical",))
+        per_node = {
+            "node_peak_speed": ([r.peak_speed for r in rs], "rad/s"),
+            "node_peak_amplitude": ([r.peak_amplitude for r in rs], "m"),
+            "node_half_power_low": ([r.half_power[:, 0] for r in rs], "rad/s"),
+            "node_half_power_high": ([r.half_power[:, 1] for r in rs], "rad/s"),
+            "node_amplification_factor": ([r.amplification_factor for r in rs], "1"),
+        }
+        for name, (rows, units) in per_node.items():
+            _put(g, name, _column((len(rs), result.z.size), rows), units, ("critical", "node"))
+
+
+@dataclass(frozen=True)
+class ResponseFile:
+    """A response file read back: the root series, the complex responses and the per-critical columns."""
+
+    speed: np.ndarray
+    z: np.ndarray
+    u: np.ndarray
+    v: np.ndarray
+    amplitude: np.ndarray
+    bearing_load: np.ndarray
+    resistive_torque: np.ndarray
+    phase: np.ndarray
+    criticals: dict[str, np.ndarray]
+    prediction: Prediction
+    operating_speed: float
+
+
+def read_response(path: str | Path) -> ResponseFile:
+    """Read a file written by :func:`write_response`; raises ValueError for any other kind of file."""
+    with h5py.File(path, "r") as f:
+        kind = read_string_attr(f, "kind") if "kind" in f.attrs else None
+        if kind != KIND:
+            raise ValueError(f"{path}: not a rotorsweep response file (kind = {kind!r})")
+        return ResponseFile(
+            speed=as_array(f["speed"]),
+            z=as_array(f["nodes/z"]),
+            u=_read_complex(f["response"], "u"),
+            v=_read_complex(f["response"], "v"),
+            amplitude=as_array(f["amplitude"]),
+            bearing_load=as_array(f["bearing_load"]),
+            resistive_torque=as_array(f["resistive_torque"]),
+            phase=as_array(f["phase"]),
+            criticals={name: as_array(ds) for name, ds in f["criticals"].items()},
+            prediction=Prediction(
+                read_string_attr(f, "outcome"), int(f.attrs["captured_index"]), float(f.attrs["captured_speed"])
+            ),
+            operating_speed=float(f.attrs["operating_speed"]),
+        )
+
+
+def response_table(result: ResponseResult) -> Table:
+    """Per forward critical speed: peak, amplification factor, separation margin, torques, reach."""
+    table = Table(title=f"Steady 1X unbalance response up to {result.whirl.speed.max():.6g} rad/s")
+    headers = (
+        "#", "critical (rad/s)", "peak at (rad/s)", "peak (m)", "node", "AF (1)", "SM (%)",
+        "T_res peak (N m)", "pass torque (N m)", "in reach",
+    )
+    for header in headers:
+        table.add_column(header, justify="right")
+    for r, reach in zip(result.resonances, result.within_reach):
+        n = r.peak_node
+        table.add_row(
+            str(r.index), f"{r.speed:.2f}", f"{r.peak_speed[n]:.2f}", f"{r.peak_amplitude[n]:.4g}", str(n + 1),
+            f"{r.amplification_factor[n]:.3g}", f"{r.separation_margin(result.operating_speed):.3g}",
+            f"{r.resistive_torque_peak:.4g}", f"{r.pass_torque:.4g}", "yes" if reach else "no",
+        )
+    p = result.prediction
+    if p is None:
+        table.caption = "no drive torque: no run-up prediction"
+    elif p.outcome == "captured":
+        table.caption = f"prediction: captured at critical {p.captured_index}, {p.captured_speed:.2f} rad/s"
+    else:
+        table.caption = "prediction: passed every critical speed within reach"
+    return table
