@@ -1,0 +1,302 @@
+"""`rotorsweep response`: the linear steady 1X response, its resistive torque and the run-up prediction.
+
+Truths: the Jeffcott closed forms (tests/conftest.py), an explicit time-domain reconstruction of
+the orbits, bearing forces and dissipated power, and full nonlinear runs (`run_case`).
+docs/verification.md, sect. 12, lists the measured numbers.
+"""
+
+import json
+
+import h5py
+import numpy as np
+import pytest
+from conftest import PAPER_CASE
+from scipy.optimize import brentq, minimize_scalar
+from typer.testing import CliRunner
+
+from rotorsweep import cli
+from rotorsweep.case import case_from_dict, load_case
+from rotorsweep.harmonic import orbit_axes, tracked_1x
+from rotorsweep.model import build_model
+from rotorsweep.response import steady_whirl
+from rotorsweep.response_io import (
+    compute_response,
+    read_response,
+    summary,
+    write_response,
+)
+from rotorsweep.runup import run_case
+
+SOMMERFELD = {"zeta": 0.1, "unbalance_mass": 0.1, "eccentricity": 0.05, "polar_inertia": 0.001,
+              "diametral_inertia": 0.0005}  # as tests/test_runup.py, sect. 5
+runner = CliRunner()
+
+
+def jeffcott_response(rotor, drive=None, **response):
+    case = rotor.case(drive or {"kind": "torque", "torque": 1e-3}, {"duration": 6.0},
+                      response={"max_speed": 3.0 * rotor.omega, "points": 300, **response})
+    return case, compute_response(case_from_dict(case))
+
+
+def closed_form_peak(f, rotor):
+    best = minimize_scalar(lambda w: -f(w), bounds=(0.8 * rotor.omega, 1.2 * rotor.omega), method="bounded",
+                           options={"xatol": 1e-12})
+    return float(best.x), float(f(best.x))
+
+
+# --- the Jeffcott rotor against its closed forms -------------------------------------------------
+
+
+@pytest.mark.parametrize("zeta", [0.01, 0.05])
+def test_jeffcott_orbit_and_resistive_torque_are_the_closed_forms(jeffcott, zeta):
+    """Radius ``m_u eps W^2 / |k - M W^2 + i c W|`` and ``T_res = c W A^2`` at every grid speed, within 1e-4.
+
+    1e-4 is the shaft's flexibility (2e6 x stiffer than the bearings) and mass (0.5 %) that the
+    one-DOF forms leave out.  Isotropic bearings: circular orbits (minor = major).
+    """
+    rotor = jeffcott(zeta=zeta)
+    _, result = jeffcott_response(rotor)
+    w = result.whirl
+    centre = 1  # the disk's node (0-based) of the 2-element shaft
+    np.testing.assert_allclose(w.major[:, centre], rotor.steady_radius(w.speed), rtol=1e-4)
+    np.testing.assert_allclose(w.minor[:, centre], w.major[:, centre], rtol=1e-9)
+    np.testing.assert_allclose(w.resistive_torque, rotor.resistive_torque(w.speed), rtol=1e-4)
+    assert w.speed.size > 300  # the refinement around the critical speed was added
+    assert np.diff(w.speed).min() > 0
+
+
+@pytest.mark.parametrize("zeta", [0.01, 0.05])
+def test_jeffcott_peaks_amplification_factor_and_pass_torque(jeffcott, zeta):
+    """Per critical: the peaks and half-power points of the closed form, and their asymptotics in zeta.
+
+    Derived (docs/verification.md, sect. 12): with r = W/omega, ``T_res = 2 zeta k eps_eff^2 r^5 /
+    ((1 - r^2)^2 + 4 zeta^2 r^2)``, whose maximum is ``k eps_eff^2 / (2 zeta) (1 + 9/4 zeta^2 + O(zeta^4))``
+    at ``r = 1 + 3/2 zeta^2``; the orbit peaks at ``eps_eff / (2 zeta) (1 + zeta^2/2)``; the
+    half-power method gives ``AF = (1 - 4 zeta^2) / (2 zeta)``.  The pass torque is the peak plus
+    the Coulomb load.
+    """
+    rotor = jeffcott(zeta=zeta)
+    load = 2e-4
+    result = jeffcott_response(rotor, {"kind": "torque", "torque": 1e-3, "load_torque": load})[1]
+    (r,) = result.resonances
+    node = r.peak_node
+    assert node == 1
+    peak_speed, peak = closed_form_peak(rotor.steady_radius, rotor)
+    level = peak / np.sqrt(2.0)
+    low = brentq(lambda s: rotor.steady_radius(s) - level, 0.5 * rotor.omega, peak_speed)
+    high = brentq(lambda s: rotor.steady_radius(s) - level, peak_speed, 1.5 * rotor.omega)
+    assert r.peak_amplitude[node] == pytest.approx(peak, rel=1e-4)
+    assert r.peak_speed[node] == pytest.approx(peak_speed, rel=1e-5)
+    np.testing.assert_allclose(r.half_power[node], [low, high], rtol=1e-5)
+    assert r.amplification_factor[node] == pytest.approx(peak_speed / (high - low), rel=1e-3)
+    assert r.amplification_factor[node] == pytest.approx((1 - 4 * zeta**2) / (2 * zeta), rel=1e-3)
+    assert r.peak_amplitude[node] == pytest.approx(rotor.eps_eff / (2 * zeta) * (1 + zeta**2 / 2), rel=2e-4)
+
+    torque_speed, torque_peak = closed_form_peak(rotor.resistive_torque, rotor)
+    asymptotic = rotor.stiffness * rotor.eps_eff**2 / (2 * zeta) * (1 + 9 / 4 * zeta**2)
+    print(f"measured: zeta {zeta}: T_res peak {r.resistive_torque_peak:.6e} N m, closed form {torque_peak:.6e}, "
+          f"asymptotic {asymptotic:.6e}; AF {r.amplification_factor[node]:.4f}, 1/(2 zeta) {1 / (2 * zeta):.4f}")
+    assert r.resistive_torque_peak == pytest.approx(torque_peak, rel=1e-4)
+    assert r.resistive_torque_peak_speed == pytest.approx(torque_speed, rel=1e-5)
+    assert r.resistive_torque_peak == pytest.approx(asymptotic, rel=1e-4 + zeta**3)
+    assert r.pass_torque == pytest.approx(torque_peak + load, rel=1e-4)
+
+
+def test_separation_margin_is_relative_to_the_operating_speed(jeffcott):
+    rotor = jeffcott(zeta=0.02)
+    operating = 1.3 * rotor.omega
+    _, result = jeffcott_response(rotor, operating_speed=operating)
+    (r,) = result.resonances
+    expected = 100 * (operating - r.peak_speed[r.peak_node]) / operating
+    assert r.separation_margin(operating) == pytest.approx(expected, rel=1e-12)
+    assert 22.9 < expected < 23.1
+    assert summary(result)["criticals"][0]["separation_margin"] == pytest.approx(expected)
+
+
+# --- the prediction against run-ups --------------------------------------------------------------
+
+
+@pytest.mark.parametrize("fraction", [0.5, 1.25])
+def test_prediction_matches_the_run_below_and_above_the_pass_torque(jeffcott, simulate, fraction):
+    """Torque drive of ``fraction`` x the predicted pass torque from 20 rad/s (the setup of tests/test_runup.py).
+
+    Below (0.5) the prediction is ``captured`` at critical 1 at the run's final speed (within 0.1 %:
+    the run is judged over 5 revolutions of a slowly settling spin); above (1.25) both pass.  The
+    unbalance factor that is just captured is ``sqrt(fraction)``: T_res scales with its square.
+    """
+    rotor = jeffcott(**SOMMERFELD)
+    probe = rotor.case({"kind": "torque", "torque": 1.0, "initial_speed": 20.0}, {"duration": 4.0},
+                       response={"max_speed": 3.0 * rotor.omega})
+    (r,) = compute_response(case_from_dict(probe)).resonances
+    torque = fraction * r.pass_torque
+    case = rotor.case({"kind": "torque", "torque": torque, "initial_speed": 20.0},
+                      {"duration": 6.0 if fraction < 1 else 4.0, "rtol": 1e-8},
+                      verdict={"capture_revolutions": 5.0}, response={"max_speed": 3.0 * rotor.omega})
+    result = compute_response(case_from_dict(case))
+    prediction = result.prediction
+    assert result.capture_scale[0] == pytest.approx(np.sqrt(fraction), rel=1e-3)
+    res = simulate(case)
+    verdict = res.summary.verdict
+    print(f"measured: {fraction} x pass torque {r.pass_torque:.5g} N m: predicted {prediction.outcome} "
+          f"{prediction.captured_speed:.5f} rad/s, run {res.summary.outcome} {verdict.final_speed:.5f} rad/s")
+    assert prediction.outcome == res.summary.outcome
+    if fraction < 1:
+        balance = brentq(lambda w: float(rotor.resistive_torque(w)) - torque, 0.3 * rotor.omega, rotor.omega)
+        assert prediction.captured_index == verdict.captured_index == 1
+        assert prediction.captured_speed == pytest.approx(balance, rel=1e-4)
+        assert prediction.captured_speed == pytest.approx(verdict.final_speed, rel=1e-3)
+    else:
+        assert prediction.captured_index == 0 and np.isnan(prediction.captured_speed)
+
+
+def test_criticals_out_of_reach_are_not_captured(jeffcott):
+    """A weak drive whose nominal speed stays below the critical in ``run.duration``: nothing in reach."""
+    rotor = jeffcott(**SOMMERFELD)
+    case = rotor.case({"kind": "torque", "torque": 1e-4, "initial_speed": 20.0}, {"duration": 0.5},
+                      response={"max_speed": 3.0 * rotor.omega})
+    result = compute_response(case_from_dict(case))
+    assert not result.within_reach.any()
+    assert result.prediction.outcome == "passed"
+
+
+# --- the linear response against the nonlinear transient -----------------------------------------
+
+
+@pytest.mark.parametrize("speed", [120.0, 250.0])
+def test_constant_speed_run_of_the_paper_rotor_settles_onto_the_steady_response(tmp_path, speed):
+    """The paper rotor at order 2, prescribed constant speed, dampers 200 N s/m (zeta >= 0.1 settles in 0.6 s).
+
+    The 1X orbit fitted over the last revolutions (``tracked_1x``) matches the response's complex
+    amplitudes at every node within 0.5 % of the largest orbit, and the bearing loads within 0.5 %.
+    """
+    damping = [f"bearing.{b}.{c}=200.0" for b in (0, 1) for c in ("cxx", "cyy")]
+    case = load_case(PAPER_CASE, ["model.order=2", f'drive={{kind = "speed", initial_speed = {speed!r}}}',
+                                  "run.duration=0.6", f"run.output_rate={20 * speed / (2 * np.pi)}",
+                                  "run.rtol=1e-9", "run.atol=1e-12", f"response.speeds=[{speed}]", *damping])
+    summary_ = run_case(case, tmp_path / "run.h5")
+    assert summary_.outcome == "passed"
+    with h5py.File(tmp_path / "run.h5") as f:
+        t, angle = f["time"][()], f["spin/angle"][()]
+        u, v = f["response/u"][()], f["response/v"][()]
+        fx, fy = f["bearing/force_x"][()], f["bearing/force_y"][()]
+    at = t[-1] - 4 * 2 * np.pi / speed
+    fitted_u, fitted_v, fitted_fx, fitted_fy = (tracked_1x(t, angle, x, at, revolutions=3) for x in (u, v, fx, fy))
+    w = compute_response(case).whirl
+    row = int(np.flatnonzero(w.speed == speed)[0])
+    scale = w.major[row].max()
+    orbit_error = orbit_axes(fitted_u - w.u[row], fitted_v - w.v[row])[0].max() / scale
+    force, load = w.bearing_force[row], w.bearing_load[row]
+    force_error = np.abs(orbit_axes(fitted_fx, fitted_fy)[0] - load).max() / load.max()
+    force_vector_error = orbit_axes(fitted_fx - force[:, 0], fitted_fy - force[:, 1])[0].max() / load.max()
+    print(f"measured: paper rotor at {speed} rad/s: orbit error {orbit_error:.1e}, bearing load {force_error:.1e}")
+    assert orbit_error < 5e-3
+    assert force_error < 5e-3 and force_vector_error < 5e-3
+
+
+# --- anisotropic and cross-coupled bearings ------------------------------------------------------
+
+
+def test_anisotropic_orbits_forces_and_dissipation_match_a_time_domain_reconstruction(flexible):
+    """kyy = 1.5 kxx and cross-coupled kxy = -kyx = 2e4 N/m: elliptic orbits with a backward part.
+
+    Truth: ``x(psi) = Re(X e^{i psi})`` sampled over a revolution; the semi-axes are the largest and
+    smallest distance from the centre, the bearing load the largest ``|Bearings.forces|``, and the
+    resistive torque the mean of ``x_d' (C x_d + K_skew x)`` over the revolution divided by W.
+    """
+    model = build_model(case_from_dict(flexible(kyy=1.5e5, kxy=2e4, angle=0.7, unbalance_z=0.6)))
+    speeds = np.array([120.0, 200.0, 400.0])
+    w = steady_whirl(model, speeds)
+    psi = np.linspace(0.0, 2 * np.pi, 4096, endpoint=False)
+    rotation = np.exp(1j * psi)
+    skew = 0.5 * (model.stiffness - model.stiffness.T)
+    for k, speed in enumerate(speeds):
+        x = np.real(w.x[k][:, None] * rotation)  # (dofs, samples)
+        xd = np.real(1j * speed * w.x[k][:, None] * rotation)
+        radius = np.hypot(x[0::4], x[1::4])  # (nodes, samples)
+        sampling = 1e-6 * w.major[k].max()  # (2 pi / 4096)^2 / 2 of the orbit: the samples miss the extremes
+        np.testing.assert_allclose(w.major[k], radius.max(axis=1), rtol=0, atol=sampling)
+        np.testing.assert_allclose(w.minor[k], radius.min(axis=1), rtol=0, atol=sampling)
+        backward = 0.5 * np.abs(w.u[k] - 1j * w.v[k])
+        assert backward.max() > 0.05 * w.major[k].max()
+        force = model.bearings.forces(x, xd)  # (2, samples, bearings)
+        np.testing.assert_allclose(w.bearing_load[k], np.hypot(force[0], force[1]).max(axis=0), rtol=1e-6)
+        assert w.minor[k].min() < 0.5 * w.major[k].max()  # elliptic, not circular
+        power = np.einsum("is,is->s", xd, model.damping @ xd + skew @ x).mean()
+        assert w.resistive_torque[k] == pytest.approx(power / speed, rel=1e-9)
+    assert np.abs(skew).max() > 0
+
+
+# --- files and command line ----------------------------------------------------------------------
+
+
+def test_file_round_trip_units_and_netcdf_dimensions(tmp_path, jeffcott):
+    xr = pytest.importorskip("xarray")
+    case, result = jeffcott_response(jeffcott(zeta=0.02), operating_speed=40.0)
+    path = tmp_path / "response.h5"
+    write_response(path, case_from_dict(case), result)
+    back = read_response(path)
+    np.testing.assert_array_equal(back.speed, result.whirl.speed)
+    np.testing.assert_array_equal(back.u, result.whirl.u)
+    np.testing.assert_array_equal(back.amplitude, result.whirl.major)
+    assert back.criticals["pass_torque"][0] == result.resonances[0].pass_torque
+    assert (back.prediction.outcome, back.prediction.captured_index) == ("passed", 0)
+    assert np.isnan(back.prediction.captured_speed) and back.operating_speed == 40.0
+    with h5py.File(path) as f:
+        assert f.attrs["kind"] == "response"
+        datasets = []
+        f.visititems(lambda name, obj: datasets.append((name, obj)) if isinstance(obj, h5py.Dataset) else None)
+        missing = [name for name, ds in datasets if "units" not in ds.attrs]
+        assert not missing
+        assert f["bearing_load"].attrs["units"] == "N" and f["resistive_torque"].attrs["units"] == "N m"
+    root = xr.open_dataset(path, engine="h5netcdf")
+    assert root["amplitude"].dims == ("speed", "node")
+    assert root["bearing_load"].dims == ("speed", "bearing_number")
+    criticals = xr.open_dataset(path, engine="h5netcdf", group="criticals")
+    assert criticals["node_amplification_factor"].dims == ("critical", "node")
+    assert criticals["separation_margin"].attrs["units"] == "%"
+
+
+def test_cli_json_has_every_key(tmp_path, jeffcott):
+    import tomli_w
+
+    rotor = jeffcott(zeta=0.05)
+    path = tmp_path / "case.toml"
+    path.write_text(tomli_w.dumps(rotor.case({"kind": "torque", "torque": 1e-3}, {"duration": 6.0})))
+    out = tmp_path / "r.h5"
+    result = runner.invoke(cli.app, ["response", str(path), "-o", str(out), "--json", "--set",
+                                     f"response.max_speed={3 * rotor.omega}", "--set", "response.points=50"])
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.stdout)
+    assert set(data) == {"speeds", "nodes", "amplitude", "bearing_load", "resistive_torque", "criticals",
+                         "prediction"}
+    n = len(data["speeds"])
+    assert data["nodes"] == [1, 2, 3]
+    assert np.shape(data["amplitude"]) == (n, 3) and np.shape(data["bearing_load"]) == (n, 2)
+    assert len(data["resistive_torque"]) == n
+    (critical,) = data["criticals"]
+    assert {"index", "speed", "peak_speed", "peak_amplitude", "peak_node", "amplification_factor",
+            "separation_margin", "resistive_torque_peak", "pass_torque"} <= set(critical)
+    assert critical["index"] == 1 and critical["peak_node"] == 2
+    assert set(data["prediction"]) == {"outcome", "captured_index", "captured_speed"}
+    assert out.is_file()
+
+
+@pytest.mark.parametrize(
+    "overrides, fragment",
+    [
+        (["response.points=1"], "response.points"),
+        (["response.speeds=[100.0, -5.0]"], "response.speeds.1"),
+        (["response.max_speed=100.0", "response.speeds=[100.0]"], "not both"),
+        (["response.operating_speed=0"], "response.operating_speed"),
+    ],
+)
+def test_cli_bad_input_is_one_error_line_and_exit_2(tmp_path, overrides, fragment):
+    args = ["response", str(PAPER_CASE), "-o", str(tmp_path / "r.h5")]
+    for item in overrides:
+        args += ["--set", item]
+    result = runner.invoke(cli.app, args)
+    assert result.exit_code == cli.EXIT_INVALID
+    assert result.stdout == ""
+    assert result.stderr.startswith("error: ") and fragment in result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "r.h5").exists()
