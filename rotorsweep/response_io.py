@@ -328,18 +328,15 @@ def read_response(path: str | Path) -> ResponseFile:
 def response_table(result: ResponseResult) -> Table:
     """Per forward critical speed: peak, amplification factor, separation margin, torques, reach."""
     table = Table(title=f"Steady 1X unbalance response up to {result.whirl.speed.max():.6g} rad/s")
-    headers = (
-        "#", "critical (rad/s)", "peak at (rad/s)", "peak (m)", "node", "AF (1)", "SM (%)",
-        "T_res peak (N m)", "pass torque (N m)", "in reach",
-    )
+    headers = ("#", "ω_c rad/s", "N_c rad/s", "peak m", "node", "AF", "SM %", "T_res max N m", "pass N m", "reach")
     for header in headers:
         table.add_column(header, justify="right")
     for r, reach in zip(result.resonances, result.within_reach):
         n = r.peak_node
         table.add_row(
-            str(r.index), f"{r.speed:.2f}", f"{r.peak_speed[n]:.2f}", f"{r.peak_amplitude[n]:.4g}", str(n + 1),
+            str(r.index), f"{r.speed:.1f}", f"{r.peak_speed[n]:.1f}", f"{r.peak_amplitude[n]:.3g}", str(n + 1),
             f"{r.amplification_factor[n]:.3g}", f"{r.separation_margin(result.operating_speed):.3g}",
-            f"{r.resistive_torque_peak:.4g}", f"{r.pass_torque:.4g}", "yes" if reach else "no",
+            f"{r.resistive_torque_peak:.3g}", f"{r.pass_torque:.3g}", "yes" if reach else "no",
         )
     p = result.prediction
     if p is None:
