@@ -93,18 +93,54 @@ def tracked_1x(t: np.ndarray, angle: np.ndarray, x: np.ndarray, at: float, revol
     return (coefficients[0] + 1j * coefficients[1]).reshape(x.shape[1:])
 
 
-def response_function(model: RotorModel):
-    """``X(speeds)``: :func:`steady_response` of the full model with its operators assembled once.
+BANDED_RATIO = 8  # a model with n_dofs > 8 x its bandwidth is solved as a banded system, speed by speed
 
-    ``Z(W) = K + i W C + W^2 (i G - M)``; for the many small solves of a peak or crossing search.
+
+def bandwidth(*matrices: np.ndarray) -> int:
+    """Largest ``|i - j|`` of a nonzero entry of any of the square ``matrices`` (FE order: a few nodes' DOFs)."""
+    rows, cols = np.nonzero(np.any([m != 0 for m in matrices], axis=0))
+    return int(np.max(np.abs(rows - cols), initial=0))
+
+
+def _banded(matrix: np.ndarray, width: int) -> np.ndarray:
+    """``matrix`` in LAPACK band storage for ``width`` sub- and super-diagonals: ``ab[width + i - j, j]``."""
+    n = matrix.shape[-1]
+    band = np.zeros(matrix.shape[:-2] + (2 * width + 1, n), dtype=matrix.dtype)
+    for offset in range(-width, width + 1):
+        band[..., width - offset, max(offset, 0) : n + min(offset, 0)] = np.diagonal(matrix, offset, -2, -1)
+    return band
+
+
+def response_function(model: RotorModel, basis: np.ndarray | None = None):
+    """``X(speeds)``: :func:`steady_response` with the operators assembled once, for many small solves.
+
+    ``Z(W) = K + i W C + W^2 (i G - M)``; with ``basis`` (n_dofs, r) the Galerkin projection on it.
+    The finite-element matrices are banded (neighbouring nodes couple), so a large model is solved
+    in band storage, ``O(n b^2)`` per speed instead of ``O(n^3)`` (``scipy.linalg.solve_banded``).
     """
-    stiffness, damping = model.stiffness, model.damping.astype(complex)
-    quadratic = 1j * model.gyroscopic - model.linear_mass()
-    force = unbalance_vector(model)
+    project = (lambda a: a) if basis is None else (lambda a: basis.T @ a @ basis)
+    stiffness, damping = project(model.stiffness).astype(complex), 1j * project(model.damping)
+    quadratic = project(1j * model.gyroscopic - model.linear_mass())
+    force = unbalance_vector(model) if basis is None else unbalance_vector(model) @ basis
+    width = bandwidth(stiffness, damping, quadratic)
+    if BANDED_RATIO * width < stiffness.shape[0]:
+        import scipy.linalg
+
+        bands = [_banded(m, width) for m in (stiffness, damping, quadratic)]
+
+        def solve(w: np.ndarray) -> np.ndarray:
+            z = bands[0] + w[:, None, None] * (bands[1] + w[:, None, None] * bands[2])
+            return np.array([scipy.linalg.solve_banded((width, width), zk, force, check_finite=False) for zk in z])
+
+    else:
+
+        def solve(w: np.ndarray) -> np.ndarray:
+            z = stiffness + w[:, None, None] * (damping + w[:, None, None] * quadratic)
+            return np.linalg.solve(z, np.broadcast_to(force, z.shape[:2])[..., None])[..., 0]
 
     def response(speeds) -> np.ndarray:
         w = np.asarray(speeds, dtype=float)
-        z = stiffness + w[:, None, None] * (1j * damping + w[:, None, None] * quadratic)
-        return w[:, None] ** 2 * np.linalg.solve(z, np.broadcast_to(force, z.shape[:2])[..., None])[..., 0]
+        x = solve(w).reshape(w.size, -1)
+        return w[:, None] ** 2 * (x if basis is None else x @ basis.T)
 
     return response

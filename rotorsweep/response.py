@@ -135,10 +135,13 @@ def steady_whirl(model: RotorModel, speeds) -> SteadyWhirl:
     return SteadyWhirl(speeds, x, bearing_forces(model.bearings, speeds, x), resistive_torque(model, speeds, x))
 
 
-def node_amplitudes(model: RotorModel, nodes: np.ndarray) -> SpeedFunction:
-    """``f(W)``: the major semi-axis (m) at ``nodes[k]`` (0-based) at the speeds ``W[k, :]`` (rad/s)."""
+def node_amplitudes(model: RotorModel, nodes: np.ndarray, basis: np.ndarray | None = None) -> SpeedFunction:
+    """``f(W)``: the major semi-axis (m) at ``nodes[k]`` (0-based) at the speeds ``W[k, :]`` (rad/s).
+
+    With ``basis`` (mass-normalised modes) the Galerkin response on it: what the peak searches use.
+    """
     nodes = np.asarray(nodes, dtype=int)
-    response = response_function(model)
+    response = response_function(model, basis)
 
     def amplitude(speeds: np.ndarray) -> np.ndarray:
         x = response(speeds.ravel()).reshape(*speeds.shape, -1)
@@ -238,12 +241,18 @@ def _peak_brackets(speeds: np.ndarray, values: np.ndarray, inside: np.ndarray) -
 
 
 def half_power_speeds(
-    speeds: np.ndarray, major: np.ndarray, inside: np.ndarray, peak: np.ndarray, amplitude: Callable
+    speeds: np.ndarray,
+    major: np.ndarray,
+    inside: np.ndarray,
+    peak: np.ndarray,
+    amplitude: Callable,
+    exact: Callable | None = None,
 ) -> np.ndarray:
     """Speeds ``N_1, N_2`` (nodes, 2) rad/s either side of each node's peak where the major semi-axis is peak/sqrt(2).
 
     ``major`` (n_speeds, nodes) m on the grid, ``peak`` (nodes,) m; ``amplitude(nodes)`` gives the
-    search function of :func:`node_amplitudes`.  NaN where the response does not fall that low
+    search function of :func:`node_amplitudes`, and ``exact(nodes)``, if given, the one that a
+    :func:`secant_step` polishes the crossings on.  NaN where the response does not fall that low
     within the region ``inside`` (n_speeds,) bool.
     """
     rows = np.flatnonzero(inside)
@@ -265,7 +274,21 @@ def half_power_speeds(
             level = HALF_POWER * peak[nodes]
             search = amplitude(np.array(nodes))
             result[nodes, side] = find_crossing(lambda w, s=search, h=level: s(w) - h[:, None], low, high)
+            if exact is not None:
+                result[nodes, side] = secant_step(exact(np.array(nodes)), result[nodes, side], level, low, high)
     return result
+
+
+def secant_step(f: SpeedFunction, speed: np.ndarray, level: np.ndarray, low, high) -> np.ndarray:
+    """One secant step towards ``f(W) = level`` from ``speed`` (rad/s), on points ``1e-3`` of the bracket apart.
+
+    Polishes a crossing found on an approximation of ``f``: its error falls to about its square.
+    """
+    step = 1e-3 * (np.asarray(high) - np.asarray(low))
+    values = f(np.stack([speed - step, speed + step], axis=-1)) - np.asarray(level)[:, None]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        polished = speed - step * (values[:, 0] + values[:, 1]) / (values[:, 1] - values[:, 0])
+    return np.where(np.isfinite(polished), polished, speed)
 
 
 @dataclass(frozen=True)
@@ -315,8 +338,14 @@ def resonances(
     criticals: np.ndarray,
     damping_ratios: np.ndarray,
     load_torque: SpeedFunction,
+    basis: np.ndarray | None = None,
 ) -> list[Resonance]:
-    """The :class:`Resonance` of every forward critical speed (rad/s, each one a speed of ``whirl``)."""
+    """The :class:`Resonance` of every forward critical speed (rad/s, each one a speed of ``whirl``).
+
+    The per-node peaks and half-power speeds are searched on the Galerkin response on ``basis``
+    (mass-normalised modes; the full model if None), a solve of its size per speed and node
+    instead of the model's; the peaks are then evaluated on the full model.
+    """
     edges = resonance_edges(criticals)
     speeds, major = whirl.speed, whirl.major
     torque = resistive_torque_function(model)
@@ -324,8 +353,10 @@ def resonances(
     for k, (critical, zeta) in enumerate(zip(criticals, damping_ratios)):
         inside = (speeds >= edges[k]) & (speeds <= edges[k + 1])  # holds the critical itself (speed_grid)
         nodes = np.arange(major.shape[1])
-        peak_speed, peak = refine_maximum(node_amplitudes(model, nodes), *_peak_brackets(speeds, major, inside))
-        half = half_power_speeds(speeds, major, inside, peak, lambda n: node_amplitudes(model, n))
+        peak_speed = refine_maximum(node_amplitudes(model, nodes, basis), *_peak_brackets(speeds, major, inside))[0]
+        peak = node_amplitudes(model, nodes)(peak_speed[:, None])[:, 0]
+        half = half_power_speeds(speeds, major, inside, peak, lambda n: node_amplitudes(model, n, basis),
+                                 lambda n: node_amplitudes(model, n))
         brackets = _peak_brackets(speeds, whirl.resistive_torque[:, None], inside)
         torque_speed, torque_peak = refine_maximum(torque, *brackets)
         resisting = whirl.resistive_torque + load_torque(speeds)
@@ -358,6 +389,7 @@ class Prediction:
 
 def predict(
     speeds: np.ndarray,
+    net_on_grid: np.ndarray,
     net_torque: SpeedFunction,
     criticals: np.ndarray,
     within_reach: np.ndarray,
@@ -365,15 +397,17 @@ def predict(
 ) -> Prediction:
     """Capture at the lowest stable equilibrium of ``J W' = net_torque(W)`` above ``start_speed`` (rad/s).
 
-    ``net_torque(W) = T_drive(W) - T_load(W) - T_res(W)`` (N m).  Rising from ``start_speed`` the
-    spin stops where the net torque first falls to zero (a crossing from + to -, stable: a little
-    faster decelerates); if that speed W* lies in the resonance region of a critical speed
-    ``within_reach`` (bool per forward critical), the run-up is captured there, else it passed.
-    The crossing is found on ``speeds`` (rad/s) and refined by :func:`find_crossing`.
+    ``net_torque(W) = T_drive(W) - T_load(W) - T_res(W)`` (N m), ``net_on_grid`` its values on
+    ``speeds`` (rad/s).  Rising from ``start_speed`` the spin stops where the net torque first
+    falls to zero (a crossing from + to -, stable: a little faster decelerates); if that speed W*
+    lies in the resonance region of a critical speed ``within_reach`` (bool per forward
+    critical), the run-up is captured there, else it passed.  The crossing found on the grid is
+    refined by :func:`find_crossing`.
     """
     speeds = np.asarray(speeds, dtype=float)
-    points = np.concatenate([[start_speed], speeds[speeds > start_speed]])
-    net = net_torque(points)
+    above = speeds > start_speed
+    points = np.concatenate([[start_speed], speeds[above]])
+    net = np.concatenate([net_torque(np.array([start_speed])), np.asarray(net_on_grid)[above]])
     falling = np.flatnonzero(net <= 0.0)
     if not falling.size:
         return Prediction("passed")

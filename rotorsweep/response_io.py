@@ -128,7 +128,7 @@ def compute_response(case: Case) -> ResponseResult:
     def load_torque(speeds: np.ndarray) -> np.ndarray:
         return _per_speed(lambda s: load.torque(s, 1), speeds)
 
-    found_resonances = resonances(model, whirl, criticals, zetas, load_torque)
+    found_resonances = resonances(model, whirl, criticals, zetas, load_torque, basis)
     loads = load_torque(speeds)
 
     nan = np.full(speeds.size, np.nan)
@@ -154,8 +154,8 @@ def compute_response(case: Case) -> ResponseResult:
     def net_torque(speeds: np.ndarray) -> np.ndarray:
         return drive_torque(speeds) - load_torque(speeds) - resistive(speeds)
 
-    prediction = predict(speeds, net_torque, criticals, reach, start)
     drives = drive_torque(speeds)
+    prediction = predict(speeds, drives - loads - whirl.resistive_torque, net_torque, criticals, reach, start)
     scale = capture_unbalance_scale(speeds, whirl.resistive_torque, drives - loads, criticals, start)
     return ResponseResult(
         model.mesh.z, whirl, found_resonances, reach, drives, loads, prediction, scale, case.response.operating_speed
