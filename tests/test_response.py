@@ -300,3 +300,20 @@ def test_cli_bad_input_is_one_error_line_and_exit_2(tmp_path, overrides, fragmen
     assert result.stderr.startswith("error: ") and fragment in result.stderr
     assert len(result.stderr.strip().splitlines()) == 1
     assert not (tmp_path / "r.h5").exists()
+
+
+def test_banded_solve_of_a_large_model_is_the_dense_solve(flexible):
+    """40 elements (164 DOFs, bandwidth 7): the band-storage path against ``harmonic.steady_response``.
+
+    Within 1e-7 of the largest amplitude: both solves round to about ``cond(Z) eps``, and the 40-element
+    shaft's stiffness makes ``cond(Z)`` up to 2e7 (measured difference 2e-9).
+    """
+    from rotorsweep.harmonic import bandwidth, response_function, steady_response
+
+    model = build_model(case_from_dict(flexible(elements=40, kyy=1.5e5, kxy=2e4, angle=0.3)))
+    assert bandwidth(model.stiffness, model.damping, model.gyroscopic, model.mass) == 7
+    speeds = np.linspace(10.0, 1500.0, 40)
+    dense = steady_response(model, speeds)
+    banded = response_function(model)(speeds)
+    scale = np.abs(dense).max(axis=1, keepdims=True)
+    assert np.max(np.abs(banded - dense) / scale) < 1e-7
