@@ -279,12 +279,14 @@ class Response(_Frozen):
 
     The grid is ``points`` equal steps up to ``max_speed`` (``modes.max_speed`` when not given),
     or the explicit ``speeds``; either way it is refined around every forward critical speed.
+    ``nonlinear`` also traces the steady whirls of the order-4 model through each critical speed.
     """
 
     max_speed: Real | None = _quantity(None, unit="rad/s", gt=0)
     points: Int = Field(600, ge=2)
     speeds: tuple[Real, ...] | None = _quantity(None, unit="rad/s")
     operating_speed: Real | None = _quantity(None, unit="rad/s", gt=0)
+    nonlinear: Annotated[bool, Strict()] = False
 
     @model_validator(mode="after")
     def _one_grid(self) -> Response:

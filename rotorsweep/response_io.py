@@ -37,19 +37,24 @@ from .drive import drive_from_case, load_from_case
 from .errors import CaseError
 from .fem import DOFS_PER_NODE, PHI, THETA, U, V
 from .h5io import as_array, atomic_h5, dataset, read_string_attr, string_attr
+from .harmonic import translation_axes, unit_response
 from .modal import critical_speeds
 from .model import RotorModel, build_model
 from .reduction import modal_basis
 from .response import (
+    NonlinearResonance,
     Prediction,
     Resonance,
     SteadyWhirl,
     capture_unbalance_scale,
+    isotropic_bearings,
     predict,
     resistive_torque_function,
+    resonance_edges,
     resonances,
     speed_grid,
     steady_whirl,
+    trace_whirl,
 )
 
 KIND = "response"
@@ -67,7 +72,8 @@ class ResponseResult:
     of ``run.duration``; ``drive_torque`` (NaN for a prescribed speed or no drive) and
     ``load_torque`` (N m) on the speeds; ``prediction`` None without a torque drive;
     ``capture_scale`` (1) per critical (:func:`response.capture_unbalance_scale`);
-    ``operating_speed`` (rad/s) or None.
+    ``operating_speed`` (rad/s) or None.  ``nonlinear`` (with ``response.nonlinear``) holds the
+    order-4 whirl branches, their prediction and a note on what was or was not computed.
     """
 
     z: np.ndarray
@@ -79,6 +85,20 @@ class ResponseResult:
     prediction: Prediction | None
     capture_scale: np.ndarray
     operating_speed: float | None
+    nonlinear: NonlinearResult | None = None
+
+
+@dataclass(frozen=True)
+class NonlinearResult:
+    """The nonlinear steady whirls of ``rotorsweep response`` with ``response.nonlinear``.
+
+    ``resonances`` one branch per forward critical speed (empty when ``note`` says why not);
+    ``prediction`` from the branches' resistive torque, None without a torque drive.
+    """
+
+    note: str
+    resonances: list[NonlinearResonance]
+    prediction: Prediction | None
 
 
 def base_speeds(case: Case) -> np.ndarray:
@@ -132,34 +152,81 @@ def compute_response(case: Case) -> ResponseResult:
     loads = load_torque(speeds)
 
     nan = np.full(speeds.size, np.nan)
+    no_scale = np.full(criticals.size, np.nan)
     if not _has_drive(case):
-        return ResponseResult(
-            model.mesh.z, whirl, found_resonances, np.zeros(criticals.size, dtype=bool), nan, loads, None,
-            np.full(criticals.size, np.nan), case.response.operating_speed,
-        )
-    law = drive_from_case(case, model.polar_inertia)
-    reach = within_reach(case, model, criticals)
-    start = case.drive.initial_speed
-    if law.prescribed:
-        return ResponseResult(
-            model.mesh.z, whirl, found_resonances, reach, nan, loads, Prediction("passed"),
-            np.full(criticals.size, np.nan), case.response.operating_speed,
-        )
-    steady_time = case.run.duration  # a drive whose torque depends on time is taken at the end of the run
-    resistive = resistive_torque_function(model)
+        law, reach, drives, prediction, scale = None, np.zeros(criticals.size, dtype=bool), nan, None, no_scale
+    else:
+        law = drive_from_case(case, model.polar_inertia)
+        reach = within_reach(case, model, criticals)
+    if law is not None and law.prescribed:
+        drives, prediction, scale = nan, Prediction("passed"), no_scale
+    elif law is not None:
+        steady_time = case.run.duration  # a drive whose torque depends on time is taken at the end of the run
+        resistive = resistive_torque_function(model)
 
-    def drive_torque(speeds: np.ndarray) -> np.ndarray:
-        return _per_speed(lambda s: law.torque(steady_time, s), speeds)
+        def drive_torque(speeds: np.ndarray) -> np.ndarray:
+            return _per_speed(lambda s: law.torque(steady_time, s), speeds)
 
-    def net_torque(speeds: np.ndarray) -> np.ndarray:
-        return drive_torque(speeds) - load_torque(speeds) - resistive(speeds)
+        def net_torque(speeds: np.ndarray) -> np.ndarray:
+            return drive_torque(speeds) - load_torque(speeds) - resistive(speeds)
 
-    drives = drive_torque(speeds)
-    prediction = predict(speeds, drives - loads - whirl.resistive_torque, net_torque, criticals, reach, start)
-    scale = capture_unbalance_scale(speeds, whirl.resistive_torque, drives - loads, criticals, start)
+        start = case.drive.initial_speed
+        drives = drive_torque(speeds)
+        prediction = predict(speeds, drives - loads - whirl.resistive_torque, net_torque, criticals, reach, start)
+        scale = capture_unbalance_scale(speeds, whirl.resistive_torque, drives - loads, criticals, start)
+    nonlinear = None
+    if case.response.nonlinear:
+        drive_fn = None if law is None or law.prescribed else drive_torque
+        nonlinear = nonlinear_response(case, model, criticals, top, reach, load_torque, drive_fn)
     return ResponseResult(
-        model.mesh.z, whirl, found_resonances, reach, drives, loads, prediction, scale, case.response.operating_speed
+        model.mesh.z, whirl, found_resonances, reach, drives, loads, prediction, scale,
+        case.response.operating_speed, nonlinear,
     )
+
+
+def nonlinear_response(case: Case, model: RotorModel, criticals: np.ndarray, top: float, reach: np.ndarray,
+                       load_torque, drive_torque) -> NonlinearResult:
+    """Order-4 whirl branches through every forward critical speed (rad/s) up to ``top``, and their prediction.
+
+    Each branch starts at ``(1 - verdict.band)`` times the critical speed from the linear Galerkin
+    whirl and is continued to the top of the critical's resonance region (at most ``top``), on the
+    modes below ``run.cutoff_ratio`` times that speed, as a run-up would keep them.
+    """
+    from .dynamics import (
+        reduce,  # imports the compiled kernels (numba): only the nonlinear path needs them
+    )
+
+    if case.model.order != 4:
+        return NonlinearResult("model.order = 2: the response is linear; no nonlinear branches", [], None)
+    if not isotropic_bearings(model.bearings):
+        return NonlinearResult(
+            "anisotropic bearings: the steady whirl is not circular, only the linear response is given", [], None
+        )
+    edges = resonance_edges(criticals)
+    found = []
+    for k, critical in enumerate(criticals):
+        start = critical * (1.0 - case.verdict.band)
+        stop = min(edges[k + 1], top)
+        basis = modal_basis(model, case.run.cutoff_ratio * stop)
+        dynamics = reduce(model, basis)
+        to_modal = basis.T @ model.linear_mass()  # the basis is mass-normalised
+        linear = to_modal @ (np.array([start, critical])[:, None] ** 2 * unit_response(model, [start, critical], basis)).T
+        branch = trace_whirl(dynamics, start, stop, linear[:, 0], float(np.abs(linear[:, 1]).max()))
+        w = branch.speed
+        dropped = w[:, None] ** 2 * (unit_response(model, w) - unit_response(model, w, basis))
+        amplitude = translation_axes(branch.modal @ basis.T + dropped)
+        found.append(NonlinearResonance(k + 1, branch, amplitude, load_torque(w)))
+    prediction = None
+    if drive_torque is not None:
+        prediction = Prediction("passed")
+        for resonance, inside in zip(found, reach):
+            speed = resonance.capture_speed(drive_torque(resonance.branch.speed))
+            if inside and np.isfinite(speed) and speed >= case.drive.initial_speed:
+                prediction = Prediction("captured", resonance.index, speed)
+                break
+    note = ("order 4, 1X harmonic balance on the kept modes plus the linear share of the dropped ones; "
+            "stability by the fold rule")
+    return NonlinearResult(note, found, prediction)
 
 
 def _finite_or_none(value: float) -> float | None:
