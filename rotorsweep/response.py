@@ -532,9 +532,9 @@ def trace_whirl(dynamics, start: float, stop: float, initial: np.ndarray, amplit
     whirl, e.g. the linear one at the critical speed) and by ``start``;
     the tangent is the null vector of the Jacobian ``[dR/dH dR/dW]`` (forward differences), the
     predictor a ``step`` along it, the corrector chord iterations (that Jacobian) on ``R = 0`` and
-    ``t . (z - z_p) = 0``,
-    with the step grown 1.5 x after each converged step (up to ``max_step``) and halved after a failure.  It goes through
-    the folds of a hardening resonance, where ``dW/ds`` changes sign.
+    ``t . (z - z_p) = 0``, with the step grown 1.5 x after each converged step (up to ``max_step``)
+    and halved after a failure.  It goes through the folds of a hardening resonance, where ``dW/ds``
+    changes sign.
     """
     scale = np.append(np.full(2 * initial.size, amplitude_scale), start)
 

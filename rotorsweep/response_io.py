@@ -210,7 +210,8 @@ def nonlinear_response(case: Case, model: RotorModel, criticals: np.ndarray, top
         basis = modal_basis(model, case.run.cutoff_ratio * stop)
         dynamics = reduce(model, basis)
         to_modal = basis.T @ model.linear_mass()  # the basis is mass-normalised
-        linear = to_modal @ (np.array([start, critical])[:, None] ** 2 * unit_response(model, [start, critical], basis)).T
+        ends = np.array([start, critical])
+        linear = to_modal @ (ends[:, None] ** 2 * unit_response(model, ends, basis)).T
         branch = trace_whirl(dynamics, start, stop, linear[:, 0], float(np.abs(linear[:, 1]).max()))
         w = branch.speed
         dropped = w[:, None] ** 2 * (unit_response(model, w) - unit_response(model, w, basis))
@@ -259,12 +260,31 @@ def summary(result: ResponseResult) -> dict:
             }
             for r, reach, scale in zip(result.resonances, result.within_reach, result.capture_scale)
         ],
-        "prediction": None if prediction is None else {
-            "outcome": prediction.outcome,
-            "captured_index": prediction.captured_index or None,
-            "captured_speed": _finite_or_none(prediction.captured_speed),
-        },
+        "prediction": _prediction_json(prediction),
+        "nonlinear": None if result.nonlinear is None else _nonlinear_json(result.nonlinear),
     }
+
+
+def _prediction_json(prediction: Prediction | None) -> dict | None:
+    if prediction is None:
+        return None
+    return {
+        "outcome": prediction.outcome,
+        "captured_index": prediction.captured_index or None,
+        "captured_speed": _finite_or_none(prediction.captured_speed),
+    }
+
+
+def _nonlinear_json(nonlinear: NonlinearResult) -> dict:
+    criticals = []
+    for r in nonlinear.resonances:
+        peak, speed, node = r.peak
+        criticals.append({
+            "index": r.index, "peak_speed": speed, "peak_amplitude": peak, "peak_node": node + 1,
+            "jump_down_speed": _finite_or_none(r.jump_down_speed), "jump_up_speed": _finite_or_none(r.jump_up_speed),
+            "resistive_torque_peak": float(r.branch.resistive_torque[r.rising].max()), "pass_torque": r.pass_torque,
+        })
+    return {"note": nonlinear.note, "criticals": criticals, "prediction": _prediction_json(nonlinear.prediction)}
 
 
 def _put(group: h5py.Group, name: str, data, units: str, dims: tuple[str, ...]) -> h5py.Dataset:
@@ -350,6 +370,32 @@ def write_response(path: str | Path, case: Case, result: ResponseResult) -> None
         }
         for name, (rows, units) in per_node.items():
             _put(g, name, _column((len(rs), result.z.size), rows), units, ("critical", "node"))
+        if result.nonlinear is not None:
+            _write_nonlinear(f.create_group("nonlinear"), result.nonlinear)
+
+
+def _write_nonlinear(group: h5py.Group, nonlinear: NonlinearResult) -> None:
+    """One subgroup ``critical_K`` per branch, with its own ``point`` dimension (continuation order)."""
+    string_attr(group, "note", nonlinear.note)
+    p = nonlinear.prediction
+    string_attr(group, "outcome", "none" if p is None else p.outcome)
+    group.attrs["captured_index"] = 0 if p is None else p.captured_index
+    group.attrs["captured_speed"] = np.nan if p is None else p.captured_speed
+    group.attrs["units"] = "captured_speed: rad/s; captured_index: 1"
+    for r in nonlinear.resonances:
+        g = group.create_group(f"critical_{r.index}")
+        b = r.branch
+        peak, speed, node = r.peak
+        g.attrs.update({"peak_amplitude": peak, "peak_speed": speed, "peak_node": node + 1,
+                        "jump_down_speed": r.jump_down_speed, "jump_up_speed": r.jump_up_speed,
+                        "pass_torque": r.pass_torque})
+        g.attrs["units"] = ("peak_amplitude: m; peak_speed, jump_down_speed, jump_up_speed: rad/s; "
+                            "pass_torque: N m; peak_node: 1")
+        dataset(g, "point", np.arange(b.speed.size), "1", ("point",))
+        _put(g, "speed", b.speed, "rad/s", ("point",))
+        _put(g, "amplitude", r.amplitude, "m", ("point", "node"))
+        _put(g, "resistive_torque", b.resistive_torque, "N m", ("point",))
+        _put(g, "stable", b.stable.astype(np.int8), "1 (1 stable, 0 unstable: the fold rule)", ("point",))
 
 
 @dataclass(frozen=True)
@@ -406,10 +452,19 @@ def response_table(result: ResponseResult) -> Table:
             f"{r.resistive_torque_peak:.3g}", f"{r.pass_torque:.3g}", "yes" if reach else "no",
         )
     p = result.prediction
+    if result.nonlinear is not None:
+        q = result.nonlinear.prediction
+        if q is not None and q.outcome == "captured":
+            extra = f"; order 4: captured at critical {q.captured_index}, {q.captured_speed:.2f} rad/s"
+        else:
+            extra = f"; {result.nonlinear.note}" if q is None else "; order 4: passed"
+    else:
+        extra = ""
     if p is None:
         table.caption = "no drive torque: no run-up prediction"
     elif p.outcome == "captured":
         table.caption = f"prediction: captured at critical {p.captured_index}, {p.captured_speed:.2f} rad/s"
     else:
         table.caption = "prediction: passed every critical speed within reach"
+    table.caption += extra
     return table
