@@ -328,14 +328,19 @@ def paper_nonlinear(*overrides: str):
     return case, compute_response(case)
 
 
-def test_small_unbalance_nonlinear_branch_is_the_linear_response():
+def test_small_unbalance_nonlinear_branch_is_the_linear_response(tmp_path):
     """0.3 g on the paper rotor: the order-4 whirl is the linear one (the hardening goes like amplitude^2).
 
     Orbits within 1e-3 of the full linear response at the branch's speeds, no folds, and the
     branch's torque (the spin equation on the kept modes) within 2e-3 of the linear ``T_res``'s peak
     (measured 1.2e-3 on the flanks): the dropped modes' dissipation is not in the spin equation.
     """
-    _, result = paper_nonlinear("unbalance.0.mass=3e-4")
+    case, result = paper_nonlinear("unbalance.0.mass=3e-4")
+    write_response(tmp_path / "r.h5", case, result)
+    with h5py.File(tmp_path / "r.h5") as f:
+        group = f["nonlinear/critical_2"]
+        assert all("units" in group[name].attrs for name in group)
+        assert group["amplitude"].shape == (group["speed"].size, 11)
     for r in result.nonlinear.resonances:
         linear = steady_whirl(build_model(load_case(PAPER_CASE, ["unbalance.0.mass=3e-4"])), r.branch.speed)
         scale = linear.major.max(axis=1)
