@@ -464,3 +464,81 @@ def save(fig, path: str | Path) -> None:
         raise CaseError(f"-o {path}: the file name must end in {', '.join(FORMATS)}")
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=DPI)
+
+
+# --- steady response (rotorsweep response) -----------------------------------------------------
+
+
+def _response_node(response, node: int | None) -> int:
+    """0-based index of ``node`` (1-based; default: the node of the largest orbit); CaseError naming --node."""
+    count = response.z.size
+    if node is None:
+        return int(np.unravel_index(np.argmax(response.amplitude), response.amplitude.shape)[1])
+    if not 1 <= node <= count:
+        raise CaseError(f"--node {node}: the response has nodes 1..{count}")
+    return node - 1
+
+
+def plot_bode(file: str | Path, node: int | None = None, rpm: bool = False, ax=None):
+    """Bode plot of a response file: a node's orbit (major semi-axis) and the phase of u against spin speed.
+
+    Forward critical speeds are dashed lines, their peaks and half-power band marked.  ``ax`` is an
+    optional pair of axes (amplitude, phase) to draw into.
+    """
+    from .response_io import read_response
+
+    response = read_response(_checked(file, "response"))
+    index = _response_node(response, node)
+    if ax is None:
+        ax = _figure(_title([_case(Path(file))]), rows=2)[1]
+    amplitude_ax, phase_ax = ax
+    unit, factor = _speed_units(rpm)
+    length_unit, scale = _response_units("u")
+    speed = response.speed * factor
+    amplitude_ax.plot(speed, response.amplitude[:, index] * scale, label=f"node {index + 1}, major semi-axis")
+    phase_ax.plot(speed, np.degrees(np.unwrap(response.phase[:, index])), label="phase of u")
+    c = response.criticals
+    for k, critical in enumerate(c.get("speed", [])):
+        for axis in (amplitude_ax, phase_ax):
+            axis.axvline(critical * factor, color=GREY, ls="--", lw=0.8)
+        low, high = c["node_half_power_low"][k, index], c["node_half_power_high"][k, index]
+        if np.isfinite(low) and np.isfinite(high):
+            amplitude_ax.axvspan(low * factor, high * factor, color=OKABE_ITO[2], alpha=0.12, lw=0)
+        amplitude_ax.plot(c["node_peak_speed"][k, index] * factor, c["node_peak_amplitude"][k, index] * scale, "o",
+                          color=OKABE_ITO[1], ms=4)
+    amplitude_ax.set_ylabel(f"orbit ({length_unit})")
+    phase_ax.set_ylabel("phase of u (deg)")
+    phase_ax.set_xlabel(f"spin speed ({unit})")
+    amplitude_ax.legend(fontsize="small")
+    return amplitude_ax.figure
+
+
+def plot_polar(file: str | Path, node: int | None = None, ax=None):
+    """Polar (Nyquist) plot of a response file: the complex 1X amplitude U of a node's x deflection.
+
+    The curve runs with the spin speed from the origin; the forward critical speeds are marked.
+    ``ax`` is an optional axes to draw into.
+    """
+    from .response_io import read_response
+
+    response = read_response(_checked(file, "response"))
+    index = _response_node(response, node)
+    if ax is None:
+        ax = _figure(_title([_case(Path(file))]))[1][0]
+    length_unit, scale = _response_units("u")
+    u = response.u[:, index] * scale
+    ax.plot(u.real, u.imag, label=f"node {index + 1}, U = Re + i Im")
+    for k, critical in enumerate(response.criticals.get("speed", [])):
+        at = np.interp(critical, response.speed, u.real), np.interp(critical, response.speed, u.imag)
+        ax.plot(*at, "o", color=OKABE_ITO[1], ms=4)
+        ax.annotate(f"{critical:.0f} rad/s", at, xytext=(4, 4), textcoords="offset points", fontsize="small")
+    ax.axhline(0.0, color=GREY, lw=0.8)
+    ax.axvline(0.0, color=GREY, lw=0.8)
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel(f"Re U ({length_unit})")
+    ax.set_ylabel(f"Im U ({length_unit})")
+    ax.legend(fontsize="small")
+    return ax.figure
+
+
+PLOTS.update(bode=plot_bode, polar=plot_polar)

@@ -405,3 +405,33 @@ def test_anisotropic_bearings_give_the_linear_answer_with_a_note():
     _, result = paper_nonlinear("bearing.0.kyy=1.5e5")
     assert result.nonlinear.resonances == [] and result.nonlinear.note.startswith("anisotropic")
     assert summary(result)["nonlinear"]["criticals"] == []
+
+
+# --- plots -----------------------------------------------------------------------------------------
+
+
+def test_bode_and_polar_plots_draw_the_file(tmp_path, jeffcott):
+    pytest.importorskip("matplotlib")
+    from rotorsweep.plots import plot_bode, plot_polar
+
+    case, result = jeffcott_response(jeffcott(zeta=0.05))
+    path = tmp_path / "response.h5"
+    write_response(path, case_from_dict(case), result)
+    fig = plot_bode(path, node=2)
+    amplitude_ax, phase_ax = fig.axes
+    line = amplitude_ax.get_lines()[0]
+    np.testing.assert_allclose(line.get_xdata(), result.whirl.speed)
+    np.testing.assert_allclose(line.get_ydata(), 1e3 * result.whirl.major[:, 1])  # mm
+    np.testing.assert_allclose(np.radians(phase_ax.get_lines()[0].get_ydata()) % (2 * np.pi),
+                               result.whirl.phase[:, 1] % (2 * np.pi), atol=1e-9)
+    import matplotlib.pyplot as plt
+
+    _, ax = plt.subplots()
+    assert plot_polar(path, node=2, ax=ax) is ax.figure
+    curve = ax.get_lines()[0]
+    np.testing.assert_allclose(curve.get_xdata() + 1j * curve.get_ydata(), 1e3 * result.whirl.u[:, 1])
+    for kind, extra, code in (("bode", [], 0), ("polar", ["--node", "3"], 0), ("bode", ["--node", "9"], 2)):
+        out = tmp_path / f"{kind}.png"
+        run = runner.invoke(cli.app, ["plot", str(path), "--kind", kind, *extra, "-o", str(out)])
+        assert run.exit_code == code, run.output
+        assert code == 2 and "--node 9: the response has nodes 1..3" in run.stderr or out.stat().st_size > 1000
