@@ -115,20 +115,21 @@ def _per_speed(function, speeds: np.ndarray) -> np.ndarray:
     return np.array([function(float(w)) for w in np.ravel(speeds)], dtype=float).reshape(np.shape(speeds))
 
 
-def within_reach(case: Case, model: RotorModel, criticals: np.ndarray) -> np.ndarray:
-    """Forward critical speeds swept by the nominal (rigid-rotor) speed over ``run.duration``, as `run` judges."""
-    law = drive_from_case(case, model.polar_inertia)
+def within_reach(case: Case, law, spin_inertia: float, criticals: np.ndarray) -> np.ndarray:
+    """Forward critical speeds (rad/s) swept by the nominal (rigid-rotor) speed of the drive ``law`` over
+    ``run.duration``, as `run` judges reach; ``spin_inertia`` in kg m^2."""
     load = load_from_case(case)
-    nominal = law.nominal_speed(np.linspace(0.0, case.run.duration, NOMINAL_SAMPLES), model.polar_inertia, load.coulomb)
+    nominal = law.nominal_speed(np.linspace(0.0, case.run.duration, NOMINAL_SAMPLES), spin_inertia, load.coulomb)
     return (criticals >= nominal.min()) & (criticals <= nominal.max())
 
 
-def _has_drive(case: Case) -> bool:
+def _drive_law(case: Case, spin_inertia: float):
+    """The case's drive law, or None when a torque drive gives no torque (the response needs none)."""
     try:
         case.require_drive()
     except CaseError:
-        return False
-    return True
+        return None
+    return drive_from_case(case, spin_inertia)
 
 
 def compute_response(case: Case) -> ResponseResult:
@@ -142,7 +143,6 @@ def compute_response(case: Case) -> ResponseResult:
     criticals, zetas = found.speed[forward], found.damping_ratio[forward]
     speeds = speed_grid(base, criticals, zetas)
     whirl = steady_whirl(model, speeds)
-
     load = load_from_case(case)
 
     def load_torque(speeds: np.ndarray) -> np.ndarray:
@@ -151,16 +151,14 @@ def compute_response(case: Case) -> ResponseResult:
     found_resonances = resonances(model, whirl, criticals, zetas, load_torque, basis)
     loads = load_torque(speeds)
 
-    nan = np.full(speeds.size, np.nan)
-    no_scale = np.full(criticals.size, np.nan)
-    if not _has_drive(case):
-        law, reach, drives, prediction, scale = None, np.zeros(criticals.size, dtype=bool), nan, None, no_scale
+    law = _drive_law(case, model.polar_inertia)
+    reach = np.zeros(criticals.size, dtype=bool) if law is None else within_reach(
+        case, law, model.polar_inertia, criticals)
+    drive_torque = None
+    if law is None or law.prescribed:  # a prescribed speed is never captured
+        drives, scale = np.full(speeds.size, np.nan), np.full(criticals.size, np.nan)
+        prediction = None if law is None else Prediction("passed")
     else:
-        law = drive_from_case(case, model.polar_inertia)
-        reach = within_reach(case, model, criticals)
-    if law is not None and law.prescribed:
-        drives, prediction, scale = nan, Prediction("passed"), no_scale
-    elif law is not None:
         steady_time = case.run.duration  # a drive whose torque depends on time is taken at the end of the run
         resistive = resistive_torque_function(model)
 
@@ -176,8 +174,7 @@ def compute_response(case: Case) -> ResponseResult:
         scale = capture_unbalance_scale(speeds, whirl.resistive_torque, drives - loads, criticals, start)
     nonlinear = None
     if case.response.nonlinear:
-        drive_fn = None if law is None or law.prescribed else drive_torque
-        nonlinear = nonlinear_response(case, model, criticals, top, reach, load_torque, drive_fn)
+        nonlinear = nonlinear_response(case, model, criticals, top, reach, load_torque, drive_torque)
     return ResponseResult(
         model.mesh.z, whirl, found_resonances, reach, drives, loads, prediction, scale,
         case.response.operating_speed, nonlinear,
@@ -190,11 +187,11 @@ def nonlinear_response(case: Case, model: RotorModel, criticals: np.ndarray, top
 
     Each branch starts at ``(1 - verdict.band)`` times the critical speed from the linear Galerkin
     whirl and is continued to the top of the critical's resonance region (at most ``top``), on the
-    modes below ``run.cutoff_ratio`` times that speed, as a run-up would keep them.
+    modes below ``run.cutoff_ratio`` times that speed, as a run-up would keep them.  ``drive_torque``
+    (N m at speeds in rad/s) is None for a prescribed speed or no drive: then there is no prediction.
     """
-    from .dynamics import (
-        reduce,  # imports the compiled kernels (numba): only the nonlinear path needs them
-    )
+    # dynamics imports the compiled kernels (numba): only the nonlinear path needs them
+    from .dynamics import reduce
 
     if case.model.order != 4:
         return NonlinearResult("model.order = 2: the response is linear; no nonlinear branches", [], None)
@@ -438,6 +435,11 @@ def read_response(path: str | Path) -> ResponseFile:
         )
 
 
+def _cell(value: float) -> str:
+    """A table cell: 3 significant digits, or a dash for NaN (not reached, or no operating speed)."""
+    return f"{value:.3g}" if math.isfinite(value) else "–"
+
+
 def response_table(result: ResponseResult) -> Table:
     """Per forward critical speed: peak, amplification factor, separation margin, torques, reach."""
     table = Table(title=f"Steady 1X unbalance response up to {result.whirl.speed.max():.6g} rad/s")
@@ -448,7 +450,7 @@ def response_table(result: ResponseResult) -> Table:
         n = r.peak_node
         table.add_row(
             str(r.index), f"{r.speed:.1f}", f"{r.peak_speed[n]:.1f}", f"{r.peak_amplitude[n]:.3g}", str(n + 1),
-            f"{r.amplification_factor[n]:.3g}", f"{r.separation_margin(result.operating_speed):.3g}",
+            _cell(r.amplification_factor[n]), _cell(r.separation_margin(result.operating_speed)),
             f"{r.resistive_torque_peak:.3g}", f"{r.pass_torque:.3g}", "yes" if reach else "no",
         )
     p = result.prediction

@@ -159,6 +159,29 @@ def test_criticals_out_of_reach_are_not_captured(jeffcott):
     assert result.prediction.outcome == "passed"
 
 
+def test_motor_prediction_is_the_intersection_with_the_closed_form(jeffcott):
+    """A motor line ``T = T_s (1 - W/W_0)`` meets ``c W A^2 + T_load`` on its rising flank: the brentq root."""
+    rotor = jeffcott(**SOMMERFELD)
+    stall, no_load, load = 0.02, 60.0, 1e-3
+    case = rotor.case({"kind": "motor", "stall_torque": stall, "no_load_speed": no_load, "initial_speed": 5.0,
+                       "load_torque": load}, {"duration": 20.0}, response={"max_speed": 3.0 * rotor.omega})
+    prediction = compute_response(case_from_dict(case)).prediction
+    balance = brentq(lambda w: stall * (1 - w / no_load) - load - float(rotor.resistive_torque(w)),
+                     5.0, rotor.omega)
+    assert prediction.outcome == "captured" and prediction.captured_index == 1
+    assert prediction.captured_speed == pytest.approx(balance, rel=1e-4)
+
+
+def test_prescribed_speed_is_never_captured_and_no_drive_torque_gives_no_prediction(jeffcott):
+    rotor = jeffcott(**SOMMERFELD)
+    _, prescribed = jeffcott_response(rotor, {"kind": "speed", "initial_speed": 1.0, "acceleration": 10.0})
+    assert prescribed.prediction.outcome == "passed" and prescribed.within_reach.all()
+    assert np.isnan(prescribed.drive_torque).all() and np.isnan(prescribed.capture_scale).all()
+    _, undriven = jeffcott_response(rotor, {"kind": "torque"})
+    assert undriven.prediction is None and summary(undriven)["prediction"] is None
+    assert undriven.resonances[0].pass_torque == pytest.approx(prescribed.resonances[0].pass_torque)
+
+
 # --- the linear response against the nonlinear transient -----------------------------------------
 
 
