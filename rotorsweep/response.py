@@ -25,6 +25,11 @@ speeds ``N_1 < N_c < N_2`` where it is ``peak / sqrt(2)``, the amplification fac
 ``AF = N_c / (N_2 - N_1)`` and the separation margin ``100 |N_c - N_op| / N_op`` (%).  The speed
 axis is split between critical speeds at their geometric means (as in ``verdict``); each part
 is a critical's *resonance region*.
+
+*Nonlinear steady whirl* (order 4): the 1X harmonic balance of Lagrange's equations (eq 31) at
+constant speed, continued in the speed by pseudo-arclength through the folds of the hardening
+resonance (:func:`whirl_balance`, :func:`trace_whirl`); the mean of the spin equation over a
+revolution is the torque that holds the whirl.
 """
 
 from __future__ import annotations
