@@ -310,7 +310,7 @@ def response(
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No table.")] = False,
     overrides: SetOption = None,
 ) -> None:
-    """Steady 1X unbalance response, API 684 figures per critical speed and the run-up prediction (linear)."""
+    """Steady 1X unbalance response, API 684 figures, resistive torque and run-up prediction per critical speed."""
     import json
 
     from rotorsweep.response_io import compute_response, response_table, summary, write_response
