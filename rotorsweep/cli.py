@@ -343,7 +343,7 @@ def waterfall(
 @command()
 def plot(
     files: Annotated[list[Path], typer.Argument(help="Result files (several overlay for time, spin, orbit).")],
-    kind: Annotated[str, typer.Option("--kind", help="time, spin, orbit, campbell, modes, waterfall, boundary or torque.")],
+    kind: Annotated[str, typer.Option("--kind", help="time, spin, orbit, campbell, modes, waterfall, boundary, torque, bode or polar.")],
     node: Annotated[int | None, typer.Option("--node", help="Node number, 1-based (default 1).")] = None,
     dof: Annotated[str | None, typer.Option("--dof", help="u, v, phi or theta (waterfall: also whirl).")] = None,
     rpm: Annotated[bool, typer.Option("--rpm", help="Speeds in rpm instead of rad/s.")] = False,

@@ -533,10 +533,10 @@ def plot_bode(file: str | Path, node: int | None = None, rpm: bool = False, ax=N
     """
     from .response_io import read_response
 
-    response = read_response(_checked(file, "response"))
+    response = read_response(file)
     index = _response_node(response, node)
     if ax is None:
-        ax = _figure(_title([_case(Path(file))]), rows=2)[1]
+        ax = _figure(_title([_case(Path(file), "response")]), rows=2)[1]
     amplitude_ax, phase_ax = ax
     unit, factor = _speed_units(rpm)
     length_unit, scale = _response_units("u")
@@ -567,10 +567,10 @@ def plot_polar(file: str | Path, node: int | None = None, ax=None):
     """
     from .response_io import read_response
 
-    response = read_response(_checked(file, "response"))
+    response = read_response(file)
     index = _response_node(response, node)
     if ax is None:
-        ax = _figure(_title([_case(Path(file))]))[1][0]
+        ax = _figure(_title([_case(Path(file), "response")]))[1][0]
     length_unit, scale = _response_units("u")
     u = response.u[:, index] * scale
     ax.plot(u.real, u.imag, label=f"node {index + 1}, U = Re + i Im")

@@ -28,11 +28,13 @@ LAYOUTS: dict[str, dict[str, tuple[str | int, ...]]] = {
     "waterfall": {"speed": ("speed",), "frequency": ("frequency",), "amplitude": ("speed", "frequency")},
     "boundary": {**{name: ("vary",) for name in ("vary", "threshold", "bracket_low", "bracket_high")},
                  "fit/linear": (2,), "fit/cubic": (4,)},
+    "response": {"speed": ("speed",), "nodes/z": ("node",), "amplitude": ("speed", "node"),
+                 "resistive_torque": ("speed",)},
 }
 """The numeric datasets that every file of a kind holds, with their dimensions: a name is a length shared
 by every dataset that names it, a number a fixed length.  The ``kind`` root attribute names the kind."""
 ROOT_ATTRS = {"run": ("case",), "modes": ("case",), "waterfall": ("case", "node", "dof"),
-              "boundary": ("case", "critical", "vary_key", "search_key")}
+              "boundary": ("case", "critical", "vary_key", "search_key"), "response": ("case",)}
 """Root attributes that every file of a kind holds."""
 
 

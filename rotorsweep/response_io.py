@@ -41,6 +41,7 @@ from .h5io import as_array, atomic_h5, dataset, read_string_attr, string_attr
 from .harmonic import translation_axes, unit_response
 from .modal import critical_speeds
 from .model import RotorModel, build_model
+from .readers import open_result
 from .reduction import modal_basis
 from .runup import CRITICAL_BASIS_MODES, CRITICAL_BASIS_RATIO, nominal_speed
 from .verdict import passages_within_reach
@@ -416,11 +417,9 @@ class ResponseFile:
 
 
 def read_response(path: str | Path) -> ResponseFile:
-    """Read a file written by :func:`write_response`; raises ValueError for any other kind of file."""
-    with h5py.File(path, "r") as f:
-        kind = read_string_attr(f, "kind") if "kind" in f.attrs else None
-        if kind != KIND:
-            raise ValueError(f"{path}: not a rotorsweep response file (kind = {kind!r})")
+    """Read a file written by :func:`write_response`; any other file raises
+    :class:`rotorsweep.readers.FileKindError` (a CaseError: one line, exit 2)."""
+    with open_result(path, KIND) as f:
         return ResponseFile(
             speed=as_array(f["speed"]),
             z=as_array(f["nodes/z"]),

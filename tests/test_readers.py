@@ -31,7 +31,7 @@ pytest.importorskip("matplotlib")
 ROOT = Path(__file__).resolve().parents[1]
 PAPER = ROOT / "cases" / "paper_table2.toml"
 SHORT = ["run.duration=0.2", "run.output_rate=500"]
-PLOT_KINDS = ("time", "spin", "orbit", "waterfall", "campbell", "modes", "boundary", "torque")
+PLOT_KINDS = ("time", "spin", "orbit", "waterfall", "campbell", "modes", "boundary", "torque", "bode", "polar")
 READERS = [("show",), ("waterfall",)] + [("plot", kind) for kind in PLOT_KINDS]
 SERIES = (
     "time", "spin/angle", "spin/speed", "response/u", "response/v", "response/phi", "response/theta",
@@ -228,7 +228,8 @@ def test_the_message_says_what_is_wrong(good, tmp_path, make, fragment):
 @pytest.mark.parametrize("reader", [r for r in READERS if r[-1] not in ("time", "spin", "orbit", "waterfall", "torque", "show")],
                          ids=" ".join)
 def test_a_run_file_given_to_another_kind_names_both(good, tmp_path, reader):
-    expected = {"campbell": "modes", "modes": "modes", "boundary": "boundary"}[reader[-1]]
+    expected = {"campbell": "modes", "modes": "modes", "boundary": "boundary", "bode": "response",
+                "polar": "response"}[reader[-1]]
     result = invoke(reader, good["run"], tmp_path)
     assert_one_error_line(result, good["run"], f"not a rotorsweep {expected} file: it is a 'run' file")
 
