@@ -304,9 +304,9 @@ def test_order_4_correction_scales_like_amplitude_squared(simulate, flexible):
 def test_modal_path_converges_to_the_full_path(simulate, flexible):
     """0.3 s torque-driven from 100 rad/s (order 4, paper rotor with 4 elements): modal vs full (Radau).
 
-    With the static-completeness rule off (run.static_tolerance = 1), the error in (u, v) falls as
+    With the completeness rule off (run.completeness_tolerance = 1), the error in (u, v) falls as
     run.cutoff_ratio keeps more modes (2, 4, 6, 8 modes), and is below 0.2 % at 30; the spin speed
-    agrees to 1e-4 rad/s (1e-5 at 30).  With the default static tolerance (1 %) even the lowest
+    agrees to 1e-4 rad/s (1e-5 at 30).  With the default completeness tolerance (1 %) even the lowest
     ratio keeps enough modes for an error below 1 %.
     """
     def case(method, ratio=3.0, completeness_tolerance=1.0):
@@ -333,7 +333,7 @@ def test_modal_path_converges_to_the_full_path(simulate, flexible):
     assert errors[-1] < 2e-3
     default = simulate(case("modal", 1.5, completeness_tolerance=0.01), "modal-default.h5")
     default_error = max(np.abs(default.u - full.u).max(), np.abs(default.v - full.v).max()) / scale
-    print(f"measured: default static tolerance at ratio 1.5: {int(default.attrs['modes_kept'])} modes, "
+    print(f"measured: default completeness tolerance at ratio 1.5: {int(default.attrs['modes_kept'])} modes, "
           f"error {default_error:.1e}")
     assert default_error < 1e-2
 
