@@ -317,11 +317,14 @@ def integrate(
         for _ in range(MAX_SWITCHES):
             tripped = problem.tripped(t0)
             end = min([t1, *(b for b in problem.breaks if b > t0)])
-            sol = _solve(problem, motion, tripped, t0, end, y, t_eval[(t_eval > t0) & (t_eval <= end)], rtol, atol,
-                         method)
-            times.append(sol.t)
-            states.append(sol.y)
-            motions.append(np.full(sol.t.size, motion, dtype=np.int8))
+            samples = t_eval[(t_eval > t0) & (t_eval <= end)]
+            at_break = not samples.size or samples[-1] < end  # the break is no sample: solve to it too
+            sol = _solve(problem, motion, tripped, t0, end, y, np.append(samples, end) if at_break else samples,
+                         rtol, atol, method)
+            kept = sol.t.size - (at_break and sol.status != 1)
+            times.append(sol.t[:kept])
+            states.append(sol.y[:, :kept])
+            motions.append(np.full(kept, motion, dtype=np.int8))
             counts += (sol.nfev, sol.njev, sol.nlu)
             if sol.status == 1:
                 t0 = float(next(te[0] for te in sol.t_events if te.size))

@@ -193,10 +193,11 @@ def test_a_huge_drive_inertia_reproduces_the_prescribed_ramp(simulate, flexible)
 
 
 def test_controlled_drive_tracks_its_ramp_and_holds_the_target(jeffcott, tmp_path):
-    """Rigid rotor, limit never reached: the feed-forward makes the speed follow the ramp exactly; it holds."""
-    drive = {"kind": "controlled", "acceleration": 20.0, "target_speed": 30.0, "torque_limit": 1.0}
+    """Rigid rotor, limit never reached: the feed-forward makes the speed follow the ramp exactly; it holds.
+    The ramp ends at 1.5005 s, between two samples: the integration stops there and goes on from it."""
+    drive = {"kind": "controlled", "acceleration": 20.0, "target_speed": 30.01, "torque_limit": 1.0}
     res, j = rigid_run(jeffcott, tmp_path, drive, duration=3.0)
-    reference = np.minimum(20.0 * res.t, 30.0)
+    reference = np.minimum(20.0 * res.t, 30.01)
     error = np.max(np.abs(res.speed - reference))
     with h5py.File(res.path) as f:
         limited = f["spin/torque_limited"][()]
