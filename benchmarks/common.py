@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+import json
+import subprocess
+from pathlib import Path
+
 
 def ross_shaft_and_bearings(rs, data: dict) -> tuple[list, list]:
     """The paper rotor's uniform Euler-Bernoulli shaft elements and linear bearings in ROSS (module ``rs``).
@@ -40,3 +44,22 @@ def count_steps() -> dict:
 
         solver._step_impl = counted
     return counter
+
+
+def rotor_spec(case) -> dict:
+    """The uniform rotor's parameters that the ROSS side needs (0-based nodes), from a resolved case."""
+    return {
+        "length": case.shaft.length, "radius": case.shaft.radius, "elements": case.shaft.elements,
+        "density": case.material.density, "youngs_modulus": case.material.youngs_modulus,
+        "bearings": [{"node": b.node - 1, "kxx": b.kxx, "kyy": b.kyy, "cxx": b.cxx, "cyy": b.cyy}
+                     for b in case.bearing],
+        "unbalances": [{"node": u.node - 1, "mass": u.mass, "eccentricity": u.eccentricity, "angle": u.angle}
+                       for u in case.unbalance],
+    }
+
+
+def ross_child(script: str | Path, flag: str, spec: dict, ross_python: str, cwd: str | Path) -> dict:
+    """Run ``script flag`` under ROSS's interpreter with ``spec`` as JSON on stdin; its last stdout line as JSON."""
+    child = subprocess.run([ross_python, str(Path(script).resolve()), flag], input=json.dumps(spec),
+                           capture_output=True, text=True, check=True, cwd=cwd)
+    return json.loads(child.stdout.strip().splitlines()[-1])  # ROSS's imports print banners first

@@ -14,12 +14,11 @@ from __future__ import annotations
 
 import argparse
 import json
-import subprocess
 import sys
 import time
 from pathlib import Path
 
-from common import ross_shaft_and_bearings
+from common import ross_child, ross_shaft_and_bearings
 
 ROOT = Path(__file__).resolve().parents[1]
 PAPER = ROOT / "cases" / "paper_table2.toml"
@@ -143,11 +142,7 @@ def main() -> None:
         print(json.dumps(ross_figures(json.load(sys.stdin))))
         return
     rotor_data, ours = rotorsweep_figures()
-    child = subprocess.run(
-        [args.ross_python, str(Path(__file__).resolve()), "--ross-json"],
-        input=json.dumps(rotor_data), capture_output=True, text=True, check=True, cwd=ROOT,
-    )
-    ross = json.loads(child.stdout.strip().splitlines()[-1])  # ROSS's imports print banners first
+    ross = ross_child(__file__, "--ross-json", rotor_data, args.ross_python, ROOT)
     print_comparison(ours, ross)
 
 

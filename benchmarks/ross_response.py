@@ -17,13 +17,12 @@ from __future__ import annotations
 
 import argparse
 import json
-import subprocess
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
-from common import ross_shaft_and_bearings
+from common import ross_child, ross_shaft_and_bearings, rotor_spec
 
 ROOT = Path(__file__).resolve().parents[1]
 PAPER = ROOT / "cases" / "paper_table2.toml"
@@ -70,15 +69,7 @@ def rotorsweep_figures() -> tuple[dict, dict]:
         result = compute_response(case)
         times.append(time.perf_counter() - start)
     w = result.whirl
-    spec = {
-        "length": case.shaft.length, "radius": case.shaft.radius, "elements": case.shaft.elements,
-        "density": case.material.density, "youngs_modulus": case.material.youngs_modulus,
-        "bearings": [{"node": b.node - 1, "kxx": b.kxx, "kyy": b.kyy, "cxx": b.cxx, "cyy": b.cyy}
-                     for b in case.bearing],
-        "unbalances": [{"node": u.node - 1, "mass": u.mass, "eccentricity": u.eccentricity, "angle": u.angle}
-                       for u in case.unbalance],
-        "speeds": w.speed.tolist(),
-    }
+    spec = rotor_spec(case) | {"speeds": w.speed.tolist()}
     ours = {
         "major": w.major, "time": min(times),
         "criticals": [(r.index, r.speed, r.low, r.high) for r in result.resonances],
@@ -113,11 +104,7 @@ def main() -> None:
         print(json.dumps(ross_figures(json.load(sys.stdin))))
         return
     spec, ours = rotorsweep_figures()
-    child = subprocess.run(
-        [args.ross_python, str(Path(__file__).resolve()), "--ross-json"],
-        input=json.dumps(spec), capture_output=True, text=True, check=True, cwd=ROOT,
-    )
-    ross = json.loads(child.stdout.strip().splitlines()[-1])  # ROSS's imports print banners first
+    ross = ross_child(__file__, "--ross-json", spec, args.ross_python, ROOT)
     print_comparison(np.array(spec["speeds"]), ours, ross)
 
 

@@ -50,7 +50,7 @@ import tomllib
 from pathlib import Path
 
 import numpy as np
-from common import count_steps, ross_shaft_and_bearings
+from common import count_steps, ross_shaft_and_bearings, rotor_spec
 
 ROOT = Path(__file__).resolve().parents[1]
 CASE = ROOT / "cases" / "paper_table2.toml"
@@ -200,15 +200,9 @@ def rotorsweep_run(case, path: Path, counter: dict) -> dict:
     return out
 
 
-def rotor_spec(case) -> dict:
-    """The rotor parameters ROSS needs (0-based nodes) from the resolved case."""
-    return {
-        "length": case.shaft.length, "radius": case.shaft.radius, "elements": case.shaft.elements,
-        "density": case.material.density, "youngs_modulus": case.material.youngs_modulus,
-        "bearings": [{"node": b.node - 1, "kxx": b.kxx, "kyy": b.kyy, "cxx": b.cxx, "cyy": b.cyy}
-                     for b in case.bearing],
-        "unbalances": [{"node": u.node - 1, "mass": u.mass, "eccentricity": u.eccentricity, "angle": u.angle}
-                       for u in case.unbalance],
+def runup_spec(case) -> dict:
+    """The rotor and the prescribed ramp that the ROSS side needs, from the resolved case."""
+    return rotor_spec(case) | {
         "initial_speed": case.drive.initial_speed, "acceleration": case.drive.acceleration,
         "duration": case.run.duration, "probe_node": 0,
     }
@@ -256,7 +250,7 @@ def main() -> None:
         (tmp / "tight.h5").unlink()
 
     # ROSS in its own venv, after rotorsweep has finished (one heavy job at a time)
-    spec = rotor_spec(matched_case)
+    spec = runup_spec(matched_case)
     spec.update(dt=dt, npz=str(tmp / "ross.npz"),
                 steps=[ross_steps] if args.no_refine else [ross_steps, 2 * ross_steps])
     child = subprocess.run([args.ross_python, str(Path(__file__).resolve()), "--ross"], input=json.dumps(spec),
