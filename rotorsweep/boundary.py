@@ -5,7 +5,9 @@ finds where the run starts to pass forward critical speed ``K`` (its verdict's `
 the critical numbered ``K``), assuming a run passes for every search value above the threshold
 and fails below it.  The bracket is checked first (LO must fail, HI must pass).  The true
 threshold lies in the final bracket ``(bracket_low, bracket_high]``, narrower than the
-tolerance; ``threshold`` is ``bracket_high``, the smallest value seen to pass.  The searches of
+tolerance; ``threshold`` is ``bracket_high``, the smallest value seen to pass.  For a constant drive
+(``drive.torque`` or ``drive.acceleration``) the quasi-static threshold of ``rotorsweep response`` is
+reported beside it, and the bisection starts just below it: no run passes below that.  The searches of
 all varied values run in parallel on a :class:`~rotorsweep.executors.Runner`; every step's run
 file stays in the output directory, so a rerun resumes.  Linear and cubic least-squares fits of
 threshold against varied value follow the paper's Figs 38 and 39.  Layout: docs/studies.md.
@@ -24,6 +26,8 @@ from .case import Case, case_to_toml
 from .errors import CaseError
 from .executors import ProgressCallback, Runner
 from .h5io import atomic_h5, dataset, string_attr
+from .model import build_model
+from .response_io import compute_response
 from .sweep import (
     COMPLETED,
     Column,
@@ -45,6 +49,9 @@ from .sweep import (
 )
 
 DEFAULT_DIVISIONS = 100  # default tolerance: (HI - LO) / DEFAULT_DIVISIONS
+QUASI_STATIC_KEYS = ("drive.torque", "drive.acceleration")
+"""Search keys of a constant drive, whose quasi-static threshold ``rotorsweep response`` gives."""
+QUASI_STATIC_MARGIN = 0.01  # the bisection starts this fraction below the quasi-static threshold
 ROUNDING_SLACK = 1e-9  # relative: a halved width that rounds just above the tolerance counts as within it
 
 
@@ -184,15 +191,22 @@ class BoundaryStudy:
     low: float
     high: float
     tolerance: float
+    quasi_static: tuple[float, ...]  # per varied value, search key's unit; NaN where not available
 
     def point(self, i: int, value: float) -> Point:
         """The case of varied value ``i`` with the search key at ``value``."""
         return resolve_point(self.data, [(self.vary_key, self.vary_texts[i]), (self.search_key, repr(value))])
 
+    def start(self, i: int) -> float:
+        """The low end of varied value ``i``'s bracket: just below its quasi-static threshold when that
+        lies inside ``(LO, HI)``, since no run passes below it; LO otherwise."""
+        below = self.quasi_static[i] * (1 - QUASI_STATIC_MARGIN)
+        return below if math.isfinite(below) and self.low < below < self.high else self.low
+
     @property
     def expected_runs(self) -> int:
         """Runs of the whole study when every bracket is valid: both ends and the halvings, per value."""
-        return len(self.values) * (2 + bisection_steps(self.high - self.low, self.tolerance))
+        return sum(2 + bisection_steps(self.high - self.start(i), self.tolerance) for i in range(len(self.values)))
 
     @property
     def vary_unit(self) -> str:
@@ -252,9 +266,24 @@ def build_boundary(
     bad = next((v for v in values if not is_number(v)), None)
     if bad is not None:
         raise CaseError(f"--vary {variation.key}={value_text(bad)}: a boundary needs numbers to fit against")
+    quasi_static = tuple(quasi_static_threshold(lo.case, critical, key) for lo, _ in ends)
     return BoundaryStudy(
-        base, data, critical, variation.key, variation.texts, tuple(map(float, values)), key, low, high, tol
+        base, data, critical, variation.key, variation.texts, tuple(map(float, values)), key, low, high, tol,
+        quasi_static,
     )
+
+
+def quasi_static_threshold(case: Case, critical: int, search_key: str) -> float:
+    """The least constant drive torque (N m) or acceleration (rad/s^2, torque over the spin inertia) that
+    passes forward critical ``critical`` with the case's loads, were it passed infinitely slowly: the peak
+    of ``T_res + T_load`` over its resonance (``rotorsweep response``; the order-4 branch with
+    ``response.nonlinear``, the linear response otherwise).  NaN for another search key or drive kind."""
+    if search_key not in QUASI_STATIC_KEYS or case.drive.kind != "torque":
+        return math.nan
+    result = compute_response(case)
+    nonlinear = result.nonlinear.resonances if result.nonlinear is not None else []
+    torque = next((r.pass_torque for r in (nonlinear or result.resonances) if r.index == critical), math.nan)
+    return torque if search_key == "drive.torque" else torque / build_model(case).spin_inertia
 
 
 @dataclass(frozen=True)
@@ -283,7 +312,7 @@ class _Bisections:
 
     def __init__(self, study: BoundaryStudy, directory: Path, runner: Runner) -> None:
         self.study, self.directory, self.runner = study, directory, runner
-        self.searches = [Search(study.low, study.high, study.tolerance) for _ in study.values]
+        self.searches = [Search(study.start(i), study.high, study.tolerance) for i in range(len(study.values))]
         self.in_flight: set[tuple[int, float]] = set()
         self.runs = self.reused = 0
 
@@ -352,6 +381,7 @@ def write_boundary(directory: Path, result: BoundaryResult) -> None:
         string_attr(f, "units", f"tolerance: {unit}")
         dataset(f, "vary", np.array(study.values), vary_unit, ("vary",))
         dataset(f, "threshold", result.thresholds, unit, ("vary",))
+        dataset(f, "quasi_static_threshold", np.array(study.quasi_static), unit, ("vary",))
         dataset(f, "bracket_low", low, unit, ("vary",))
         dataset(f, "bracket_high", high, unit, ("vary",))
         fit = f.create_group("fit")
@@ -360,6 +390,7 @@ def write_boundary(directory: Path, result: BoundaryResult) -> None:
     columns = [
         Column(column_name(study.vary_key, vary_unit), list(study.values), vary_unit),
         Column(column_name("threshold", unit), list(result.thresholds), unit),
+        Column(column_name("quasi_static_threshold", unit), list(study.quasi_static), unit),
         Column(column_name("bracket_low", unit), list(low), unit),
         Column(column_name("bracket_high", unit), list(high), unit),
         Column("status", [s.status for s in result.searches], None),
@@ -378,13 +409,15 @@ def describe(result: BoundaryResult) -> list[str]:
     study = result.study
     unit, vary_unit = study.search_unit, study.vary_unit
     lines = []
-    for value, search in zip(study.values, result.searches, strict=True):
+    for value, search, quasi in zip(study.values, result.searches, study.quasi_static, strict=True):
         head = f"{study.vary_key} = {value!r} {vary_unit}: "
+        slow = f"; quasi-static {quasi:.6g} {unit}" if math.isfinite(quasi) else ""
         if search.status == "ok":
             low, high = search.bracket
-            lines.append(f"{head}{study.search_key} threshold {high:.6g} {unit} (in ({low:.6g}, {high:.6g}])")
+            above = f" ({(high / quasi - 1) * 100:+.1f} %)" if math.isfinite(quasi) and quasi > 0 else ""
+            lines.append(f"{head}{study.search_key} threshold {high:.6g} {unit} (in ({low:.6g}, {high:.6g}]){slow}{above}")
         else:
-            lines.append(head + search.status)
+            lines.append(head + search.status + slow)
     linear, cubic = result.fits()
     lines.append("fit linear: " + ", ".join(f"{c:.6g}" for c in linear) + " (highest power first)")
     lines.append("fit cubic: " + ", ".join(f"{c:.6g}" for c in cubic) + " (highest power first)")

@@ -304,8 +304,10 @@ class Resonance:
     per node (0-based arrays): ``peak_speed`` N_c (rad/s), ``peak_amplitude`` (m, major semi-axis),
     ``half_power`` (nodes, 2) N_1, N_2 (rad/s, NaN if not reached in the region).  The steady
     resistive torque peaks at ``resistive_torque_peak`` (N m) at ``resistive_torque_peak_speed``;
-    ``pass_torque`` (N m) is the largest ``T_res + T_load`` over the region, the least constant
-    drive torque that passes it quasi-statically.
+    ``pass_torque`` (N m) is the largest ``T_res + T_load`` over the region up to the top of the
+    critical's band ``speed (1 + band)``, the least constant drive torque that passes it
+    quasi-statically (a run passes a critical when it covers its band).  Above the band, the
+    damping's ``c W |X|^2`` grows again with speed; that is no longer this critical's resistance.
     """
 
     index: int
@@ -343,9 +345,11 @@ def resonances(
     criticals: np.ndarray,
     damping_ratios: np.ndarray,
     load_torque: SpeedFunction,
+    band: float,
     basis: np.ndarray | None = None,
 ) -> list[Resonance]:
-    """The :class:`Resonance` of every forward critical speed (rad/s, each one a speed of ``whirl``).
+    """The :class:`Resonance` of every forward critical speed (rad/s, each one a speed of ``whirl``);
+    ``band`` (1) is the relative half-width of a critical's band, as the run's verdict takes it.
 
     The per-node peaks and half-power speeds are searched on the Galerkin response on ``basis``
     (mass-normalised modes; the full model if None), a solve of its size per speed and node
@@ -362,10 +366,11 @@ def resonances(
         peak = node_amplitudes(model, nodes)(peak_speed[:, None])[:, 0]
         half = half_power_speeds(speeds, major, inside, peak, lambda n: node_amplitudes(model, n, basis),
                                  lambda n: node_amplitudes(model, n))
-        brackets = _peak_brackets(speeds, whirl.resistive_torque[:, None], inside)
+        hump = inside & (speeds <= critical * (1 + band))
+        brackets = _peak_brackets(speeds, whirl.resistive_torque[:, None], hump)
         torque_speed, torque_peak = refine_maximum(torque, *brackets)
         resisting = whirl.resistive_torque + load_torque(speeds)
-        brackets = _peak_brackets(speeds, resisting[:, None], inside)
+        brackets = _peak_brackets(speeds, resisting[:, None], hump)
         pass_torque = refine_maximum(lambda w: torque(w) + load_torque(w), *brackets)[1]
         found.append(
             Resonance(

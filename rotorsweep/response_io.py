@@ -151,7 +151,7 @@ def compute_response(case: Case) -> ResponseResult:
     def load_torque(speeds: np.ndarray) -> np.ndarray:
         return _per_speed(lambda s: load.torque(s, 1), speeds)
 
-    found_resonances = resonances(model, whirl, criticals, zetas, load_torque, basis)
+    found_resonances = resonances(model, whirl, criticals, zetas, load_torque, case.verdict.band, basis)
     loads = load_torque(speeds)
 
     law = _drive_law(case, model.spin_inertia)

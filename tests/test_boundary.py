@@ -222,8 +222,10 @@ def test_boundary_finds_the_torque_threshold_of_a_balanced_rotor(tmp_path):
         lines = f.read().splitlines()
     assert lines[0].startswith("# rotorsweep boundary: smallest drive.torque (N m)")
     rows = list(csv.DictReader(line for line in lines if not line.startswith("#")))
-    header = ["drive.initial_speed_rad_s", "threshold_N_m", "bracket_low_N_m", "bracket_high_N_m", "status"]
+    header = ["drive.initial_speed_rad_s", "threshold_N_m", "quasi_static_threshold_N_m", "bracket_low_N_m",
+              "bracket_high_N_m", "status"]
     assert list(rows[0]) == header
+    assert float(rows[0]["quasi_static_threshold_N_m"]) == 0.0  # a balanced rotor resists nothing
     assert [r["status"] for r in rows[:-1]] == ["ok"] * 4
     assert float(rows[0]["threshold_N_m"]) == threshold[0]
 
@@ -248,3 +250,27 @@ def test_boundary_validates_before_running(tmp_path):
         assert result.exit_code == cli.EXIT_INVALID, result.output
         assert fragment in result.stderr
     assert not out.exists()
+
+
+def test_the_quasi_static_threshold_starts_the_bisection_and_bounds_the_transient_one(tmp_path, jeffcott):
+    """The Sommerfeld rotor (order 2): the quasi-static threshold is the peak resistive torque
+    ``max c W A(W)^2`` of the closed form; each bisection starts 1 % below it, and the finite-duration
+    threshold lies above it and falls toward it as ``run.duration`` grows (a slower drive has longer to
+    creep through)."""
+    rotor = jeffcott(zeta=0.1, unbalance_mass=0.1, eccentricity=0.05, polar_inertia=0.001, diametral_inertia=0.0005)
+    case_file = tmp_path / "jeffcott.toml"
+    case_file.write_text(tomli_w.dumps(rotor.case({"kind": "torque", "torque": 0.01})), encoding="utf-8")
+    peak = float(np.max(rotor.resistive_torque(np.linspace(1.0, 3 * rotor.omega, 20001))))
+    out = tmp_path / "boundary"
+    args = ["boundary", case_file, "--critical", "1", "--vary", "run.duration=4,10", "--search",
+            f"drive.torque={0.5 * peak!r}:{3 * peak!r}", "--tol", repr(0.005 * peak), "-o", out, "--jobs", "2"]
+    result = runner.invoke(cli.app, [str(a) for a in args])
+    assert result.exit_code == 0, result.output
+    with h5py.File(out / "boundary.h5", "r") as f:
+        quasi, threshold = f["quasi_static_threshold"][()], f["threshold"][()]
+        low = f["bracket_low"][()]
+    print(f"measured: quasi-static {quasi} against the closed form {peak:.6g} N m; thresholds {threshold} N m")
+    np.testing.assert_allclose(quasi, peak, rtol=1e-4)
+    assert np.all(threshold > quasi) and threshold[1] < threshold[0]
+    assert np.all(low >= 0.99 * quasi * (1 - 1e-12))  # no run below the quasi-static start
+    assert "quasi-static" in result.stdout
