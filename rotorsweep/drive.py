@@ -16,7 +16,6 @@ from dataclasses import dataclass, field
 from typing import Protocol
 
 import numpy as np
-from scipy.interpolate import PchipInterpolator
 
 from .case import Case
 
@@ -106,6 +105,8 @@ class TorqueCurve:
     _coefficients: list = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
+        from scipy.interpolate import PchipInterpolator  # 0.6 s to import: only a curve drive needs it
+
         pchip = PchipInterpolator(np.asarray(self.speeds), np.asarray(self.torques))
         object.__setattr__(self, "_breaks", [float(x) for x in pchip.x])
         object.__setattr__(self, "_coefficients", [tuple(map(float, c)) for c in pchip.c.T])

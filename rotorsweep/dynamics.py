@@ -18,7 +18,7 @@ form ``1/2 q_d' M(q) q_d``, so Lagrange's equations (eq 31) read ``M(q) q_dd = f
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -183,3 +183,17 @@ def reduce(model: RotorModel, basis: np.ndarray) -> RotorDynamics:
         unbalance_angle=u.angle,
         order=model.order,
     )
+
+
+def rigid_spin(model: RotorModel) -> RotorDynamics:
+    """The rotor on no lateral coordinates: the spin alone, of the whole spin inertia ``J``.
+
+    Without lateral motion a point unbalance only adds ``m eps^2`` to ``J`` (its centripetal force
+    passes through the axis), so it is folded into ``J`` rather than carried as a point mass.
+    """
+    dyn = reduce(model, np.zeros((model.n_dofs, 0)))
+    mass = dyn.mass_constant.copy()
+    mass[-1, -1] = model.spin_inertia
+    none = slice(0, 0)
+    return replace(dyn, mass_constant=mass, unbalance_map=dyn.unbalance_map[none], unbalance_mass=dyn.unbalance_mass[none],
+                   unbalance_eccentricity=dyn.unbalance_eccentricity[none], unbalance_angle=dyn.unbalance_angle[none])

@@ -120,7 +120,7 @@ def within_reach(case: Case, model, law, criticals: np.ndarray) -> np.ndarray:
     """Forward critical speeds (rad/s) that the nominal (rigid-rotor) speed of the drive ``law`` sweeps over
     going up in ``run.duration``, as `run` judges reach (:func:`rotorsweep.runup.nominal_speed`)."""
     trip = case.drive.trip_time
-    times, nominal = nominal_speed(model, law, load_from_case(case), trip, case.run.duration)
+    times, nominal = nominal_speed(model, law, load_from_case(case), trip, case.run.duration, compiled=False)
     phases = (trip,) if trip is not None and trip < case.run.duration else ()
     going_up = {p.critical for p in passages_within_reach(criticals, times, nominal, phases) if p.direction > 0}
     return np.isin(np.arange(criticals.size), sorted(going_up))

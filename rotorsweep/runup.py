@@ -23,7 +23,7 @@ import numpy as np
 
 from .case import Case, case_hash, case_to_toml
 from .drive import DriveLaw, SpinLoad, drive_from_case, load_from_case
-from .dynamics import RotorDynamics, reduce
+from .dynamics import RotorDynamics, reduce, rigid_spin
 from .errors import SolverError
 from .h5io import atomic_h5, string_attr
 from .modal import CriticalSpeeds, critical_speeds, modes_below
@@ -153,12 +153,13 @@ class Sampler:
 
 
 def nominal_speed(model: RotorModel, law: DriveLaw, load: SpinLoad, trip_time: float | None,
-                  duration: float) -> tuple[np.ndarray, np.ndarray]:
+                  duration: float, compiled: bool = True) -> tuple[np.ndarray, np.ndarray]:
     """Times (s) and spin speeds (rad/s) of the rigid rotor (no vibration) under the same drive and load.
 
     The same problem as the run-up on no lateral coordinates: stick, trip and controller included.
+    ``compiled=False`` takes the numpy statement of the equations (no compiled kernel to load).
     """
-    rigid = RunupProblem(reduce(model, np.zeros((model.n_dofs, 0))), law, load, trip_time)
+    rigid = RunupProblem(rigid_spin(model), law, load, trip_time, compiled)
     chunks = list(integrate(rigid, duration, NOMINAL_SAMPLES / duration, duration, 1e-9, 1e-9, "DOP853"))
     return np.concatenate([c.t for c in chunks]), np.concatenate([c.y[rigid.speed_index] for c in chunks])
 
