@@ -25,9 +25,9 @@ from .case import Case, case_hash, case_to_toml
 from .drive import DriveLaw, SpinLoad, drive_from_case, load_from_case
 from .dynamics import RotorDynamics, reduce, rigid_spin
 from .errors import SolverError
+from .fem import DOFS_PER_NODE, PHI, THETA, U, V
 from .h5io import atomic_h5, string_attr
 from .modal import CriticalSpeeds, critical_speeds, modes_below
-from .fem import DOFS_PER_NODE, PHI, THETA, U, V
 from .model import Bearings, RotorModel, build_model
 from .reduction import ResidualResponse, complete_basis, modal_basis
 from .results import RunWriter
