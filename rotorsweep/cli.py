@@ -482,11 +482,11 @@ def response(
     overrides: SetOption = None,
 ) -> None:
     """Steady 1X unbalance response, API 684 figures, resistive torque and run-up prediction per critical speed."""
-    import json
-
+    from rotorsweep.h5io import check_output_file
     from rotorsweep.response_io import compute_response, response_table, summary, write_response
 
     loaded = load(case, overrides)
+    check_output_file(output, [case])
     result = compute_response(loaded)
     write_response(output, loaded, result)
     if as_json:

@@ -319,12 +319,13 @@ def file_commands(case: Path, run_file: Path, output: Path) -> dict[str, list]:
     return {
         "run": ["run", case, "-o", output],
         "modes": ["modes", case, "-o", output],
+        "response": ["response", case, "-o", output],
         "waterfall": ["waterfall", run_file, "-o", output],
         "plot": ["plot", run_file, "--kind", "time", "-o", output],
     }
 
 
-@pytest.mark.parametrize("name", ["run", "modes", "waterfall", "plot"])
+@pytest.mark.parametrize("name", ["run", "modes", "response", "waterfall", "plot"])
 def test_an_output_that_is_a_directory_is_refused_before_any_work(case_file, tmp_path, name):
     run_file = tmp_path / "run.h5"
     run_file.write_bytes(b"")
@@ -342,7 +343,7 @@ def test_the_current_directory_is_refused_as_output(case_file, monkeypatch):
     assert one_error_line(result.stderr) == "error: -o .: is a directory; give a file name, e.g. out.h5"
 
 
-@pytest.mark.parametrize("name", ["run", "modes"])
+@pytest.mark.parametrize("name", ["run", "modes", "response"])
 def test_the_case_file_is_never_overwritten(case_file, name):
     before = case_file.read_bytes()
     result = invoke(name, case_file, "-o", case_file)
