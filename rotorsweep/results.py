@@ -141,10 +141,16 @@ def read_run(path: str | Path) -> RunFile:
         if "verdict" in f:
             g = f["verdict"]
             captured = int(g.attrs["captured_index"])
+            index = g["index"][()]
+
+            def newer(name: str, default: float) -> np.ndarray:
+                """A verdict array that files before rotorsweep 0.2 lack (directions, bearing loads)."""
+                return g[name][()] if name in g else np.full(index.size, default)
+
             verdict = Verdict(
                 outcome=read_string_attr(g, "outcome"),
-                index=g["index"][()],
-                direction=g["direction"][()],
+                index=index,
+                direction=newer("direction", 1),
                 criticals=g["critical_speed"][()],
                 passed=g["passed"][()].astype(bool),
                 passage_time=g["passage_time"][()],
@@ -152,14 +158,14 @@ def read_run(path: str | Path) -> RunFile:
                 peak_node=g["peak_node"][()],
                 peak_time=g["peak_time"][()],
                 peak_speed=g["peak_speed"][()],
-                peak_bearing_load=g["peak_bearing_load"][()],
-                peak_bearing=g["peak_bearing"][()],
+                peak_bearing_load=newer("peak_bearing_load", np.nan),
+                peak_bearing=newer("peak_bearing", 0).astype(int),
                 captured_index=captured or None,
                 captured_speed=float(g.attrs["captured_speed"]) if captured else None,
                 final_speed=float(g.attrs["final_speed"]),
                 spin_acceleration=float(g.attrs["spin_acceleration"]),
                 nominal_acceleration=float(g.attrs["nominal_acceleration"]),
-                stop_time=float(g.attrs["stop_time"]),
+                stop_time=float(g.attrs.get("stop_time", np.nan)),
             )
         t = f["time"]
         attrs = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in f.attrs.items() if k != "case"}

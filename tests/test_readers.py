@@ -449,3 +449,21 @@ def test_importing_rotorsweep_loads_neither_numpy_nor_xarray():
     code = "import sys, rotorsweep; print(sorted({'numpy', 'xarray'} & set(sys.modules))); rotorsweep.open_run"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "[]"
+
+
+def test_a_run_file_from_before_directions_and_bearing_loads_still_shows(judged, tmp_path):
+    """A verdict without ``direction``, ``peak_bearing_load``, ``peak_bearing`` and ``stop_time`` (files of
+    rotorsweep 0.1): every passage going up, no bearing load, not stopped."""
+    from rotorsweep.results import read_run
+
+    path = tmp_path / "older.h5"
+    shutil.copy(judged, path)
+    with h5py.File(path, "a") as f:
+        for name in ("direction", "peak_bearing_load", "peak_bearing"):
+            del f["verdict"][name]
+        del f["verdict"].attrs["stop_time"]
+    verdict = read_run(path).verdict
+    assert verdict.direction.tolist() == [1] and np.isnan(verdict.peak_bearing_load).all()
+    assert np.isnan(verdict.stop_time)
+    result = runner.invoke(cli.app, ["show", str(path)])
+    assert result.exit_code == 0 and "passed" in result.stdout
