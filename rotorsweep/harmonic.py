@@ -40,7 +40,9 @@ def dynamic_stiffness(model: RotorModel, speeds: np.ndarray) -> np.ndarray:
 def unit_response(model: RotorModel, speeds, basis: np.ndarray | None = None) -> np.ndarray:
     """``Z(Omega)^-1 F`` (n_speeds, n_dofs; m s^2): the 1X response per unit ``Omega^2``.
 
-    With ``basis`` (n_dofs, r) the response of the Galerkin projection on it, mapped back.
+    With ``basis`` (n_dofs, r) the response of the Galerkin projection on it, mapped back.  The
+    dense statement; :func:`response_function` is the same with the operators assembled once and
+    banded solves for large models, and ``tests/test_response.py`` holds the two together.
     """
     z = dynamic_stiffness(model, speeds)
     force = unbalance_vector(model)

@@ -62,6 +62,19 @@ def flexible_rotor(
     return case
 
 
+def tiny_rotor(**run) -> dict:
+    """The paper's aluminium shaft on 4 elements, torque-driven through its first critical (166 rad/s)."""
+    bearings = [{"node": n, "kxx": 1e5, "kyy": 1e5, "cxx": 20.0, "cyy": 20.0} for n in (1, 5)]
+    return {
+        "material": dict(ALUMINIUM),
+        "shaft": {"length": 1.2, "radius": 0.025, "elements": 4},
+        "bearing": bearings,
+        "unbalance": [{"node": 2, "mass": 3e-3, "eccentricity": 0.025}],
+        "drive": {"kind": "torque", "acceleration": 1500.0},
+        "run": {"duration": 0.2, "output_rate": 200.0, **run},
+    }
+
+
 @dataclass(frozen=True)
 class Jeffcott:
     """A Jeffcott-like rotor: a heavy central disk on a stiff, light shaft between two soft bearings.

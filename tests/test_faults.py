@@ -22,24 +22,13 @@ from typer.testing import CliRunner
 from rotorsweep import cli, executors, h5io, sweep
 from rotorsweep.errors import OutputError, OutputWriteError
 
+from conftest import tiny_rotor
+
 runner = CliRunner()
 ROOT = Path(__file__).resolve().parents[1]
 PAPER = ROOT / "cases" / "paper_table2.toml"
 TIMEOUT = 60  # s, for any subprocess
 LONG = ("--set", "run.duration=60", "--set", "run.output_rate=200")  # the paper case for ~9 s: to be stopped
-
-
-def tiny_rotor(duration: float = 0.2) -> dict:
-    """The paper's aluminium shaft on 4 elements, torque-driven through its first critical (166 rad/s)."""
-    bearings = [{"node": n, "kxx": 1e5, "kyy": 1e5, "cxx": 20.0, "cyy": 20.0} for n in (1, 5)]
-    return {
-        "material": {"density": 2700.0, "youngs_modulus": 70e9},
-        "shaft": {"length": 1.2, "radius": 0.025, "elements": 4},
-        "bearing": bearings,
-        "unbalance": [{"node": 2, "mass": 3e-3, "eccentricity": 0.025}],
-        "drive": {"kind": "torque", "acceleration": 1500.0},
-        "run": {"duration": duration, "output_rate": 200.0},
-    }
 
 
 @pytest.fixture
