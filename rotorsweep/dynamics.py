@@ -23,7 +23,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from .fem import PHI, THETA, U, V, dof
-from .kernels import add_unbalances, unbalance_kinetic_energy
+from .kernels import KernelOperators, add_unbalances, unbalance_kinetic_energy
 from .model import RotorModel
 
 
@@ -63,15 +63,18 @@ class RotorDynamics:
         """``(unbalance_map, mass, eccentricity, angle)`` as the compiled kernels take them."""
         return self.unbalance_map, self.unbalance_mass, self.unbalance_eccentricity, self.unbalance_angle
 
-    def kernel_arguments(self) -> tuple:
-        """The operators in the order ``kernels.equations_of_motion`` takes them after the drive values."""
+    def kernel_operators(self) -> KernelOperators:
+        """The operators ``kernels.equations_of_motion`` takes, by name."""
         p, r = self.polar.size, self.size
         upper = np.triu_indices(r)
         phi_rows = self.fields[p:, :r]
         inertia_outer = self.polar_minus_transverse[:, None] * phi_rows[:, upper[0]] * phi_rows[:, upper[1]]
-        return (
-            self.order, self.fields, self.polar, np.ascontiguousarray(inertia_outer), self.polar_minus_transverse,
-            self.axial, self.mass_constant, self.linear, self.damping, self.circulatory, *self.unbalance_arguments,
+        return KernelOperators(
+            order=self.order, fields=self.fields, polar=self.polar, inertia_outer=np.ascontiguousarray(inertia_outer),
+            polar_minus_transverse=self.polar_minus_transverse, axial=self.axial, mass_constant=self.mass_constant,
+            linear=self.linear, damping=self.damping, circulatory=self.circulatory, unbalance_map=self.unbalance_map,
+            unbalance_mass=self.unbalance_mass, unbalance_eccentricity=self.unbalance_eccentricity,
+            unbalance_angle=self.unbalance_angle,
         )
 
     @property

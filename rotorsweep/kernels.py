@@ -11,9 +11,33 @@ kinematics of eqs 9-10, used by both paths and by the energy ledger.
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
+
+
+class KernelOperators(NamedTuple):
+    """The operators of one reduced rotor, by name, as ``equations_of_motion`` takes them.
+
+    Built by ``RotorDynamics.kernel_operators`` and passed unpacked: numba types a named tuple
+    on every call through its slow path, loose arrays through its fast one (docs/performance.md).
+    """
+
+    order: int
+    fields: np.ndarray  # (2 p, r + 1) theta rows over phi rows at the inertia points
+    polar: np.ndarray  # (p,) J_p weights (kg m^2)
+    inertia_outer: np.ndarray  # (p, r (r + 1) / 2) upper triangle of (J_p - J_t)_k phi_k phi_k'
+    polar_minus_transverse: np.ndarray  # (p,) J_p - J_t (kg m^2)
+    axial: np.ndarray  # (p,) EA weights (N m)
+    mass_constant: np.ndarray  # (r + 1, r + 1)
+    linear: np.ndarray  # (r + 1, 2 r + 2): (q, q_d) -> K eta + C eta_d
+    damping: np.ndarray  # (r, r)
+    circulatory: np.ndarray  # (r, r)
+    unbalance_map: np.ndarray  # (n_u, 5, r + 1)
+    unbalance_mass: np.ndarray  # (n_u,) kg
+    unbalance_eccentricity: np.ndarray  # (n_u,) m
+    unbalance_angle: np.ndarray  # (n_u,) rad
 
 
 @njit(cache=True)
@@ -156,6 +180,8 @@ def equations_of_motion(
     spin equation.  ``inertia_outer[k]`` is the upper triangle, row by
     row, of ``(J_p - J_t)_k phi_k phi_k'`` (``phi_k``: the phi row of ``fields`` at point ``k``),
     so the 4th-order inertia ``sum_k (J_p - J_t)_k theta_k^2 phi_k phi_k'`` is one contiguous sum.
+    The arguments after ``load`` are the fields of ``KernelOperators``, in its order and by its
+    names (``kernel(y, T, a, T_load, *operators)``; a test holds the two lists equal).
     """
     n = mass_constant.shape[0]
     r = n - 1

@@ -59,7 +59,7 @@ class RunupProblem:
         self.breaks = sorted({b for b in (*drive.breaks, self.trip_time) if 0.0 < b < math.inf})
         self.compiled = compiled
         self.speed_index = 2 * dynamics.size + 1  # psi_d in y, and psi_dd in y_d
-        self._operators = dynamics.kernel_arguments()
+        self._operators = dynamics.kernel_operators()
 
     @property
     def size(self) -> int:

@@ -451,3 +451,14 @@ def test_energy_check_detects_a_term_missing_from_the_energy(order, term):
     print(f"measured: energy mutation {term}: consistent {good:.1e}, mutated {bad:.1e}")
     assert good < 1e-8
     assert bad > 1e3 * good and bad > 1e-6
+
+
+def test_kernel_parameters_are_the_named_operators():
+    """``equations_of_motion`` takes ``KernelOperators`` unpacked: its parameters after ``load`` carry the field names."""
+    import inspect
+
+    from rotorsweep.kernels import KernelOperators, equations_of_motion
+
+    parameters = list(inspect.signature(equations_of_motion.py_func).parameters)
+    assert parameters[:4] == ["y", "drive_torque", "prescribed_acceleration", "load"]
+    assert tuple(parameters[4:]) == KernelOperators._fields
