@@ -28,7 +28,7 @@ def rhs_costs(calls: int = 20000, repeats: int = 7) -> dict[str, float]:
     from rotorsweep.drive import (ConstantTorque, ControlledSpeed, InductionMotor, Motor, SoftStart, SpinLoad,
                                   TorqueCurve)
     from rotorsweep.model import build_model
-    from rotorsweep.runup import choose_formulation
+    from rotorsweep.plan import choose_formulation
     from rotorsweep.transient import RunupProblem
 
     case = load_case(ROOT / "cases" / "paper_table2.toml")

@@ -263,8 +263,9 @@ def run(
         loaded = load(case, overrides)
         check_output_file(output, [case])
         from rotorsweep import guards
-        from rotorsweep.report import outcome_line, run_progress, verdict_table
-        from rotorsweep.runup import plan_run, run_case
+        from rotorsweep.plan import plan_run
+        from rotorsweep.report import balance_line, outcome_line, run_progress, verdict_table
+        from rotorsweep.runup import run_case
 
         guards.check_run(loaded, output, force)
         plan = plan_run(loaded)
@@ -281,6 +282,8 @@ def run(
         if summary.verdict is not None:
             console.print(verdict_table(summary.verdict, title=loaded.title))
         console.print(outcome_line(summary.outcome, summary.verdict.final_speed if summary.verdict else None))
+        if summary.verdict is not None and (line := balance_line(summary.verdict)) is not None:
+            console.print(line)
         console.print(f"wrote {output} ({summary.wall_time:.1f} s)")
     if failed:
         fail(summary.message, EXIT_SOLVER, summary.as_json())
@@ -483,7 +486,12 @@ def response(
 ) -> None:
     """Steady 1X unbalance response, API 684 figures, resistive torque and run-up prediction per critical speed."""
     from rotorsweep.h5io import check_output_file
-    from rotorsweep.response_io import compute_response, response_table, summary, write_response
+    from rotorsweep.response_io import (
+        compute_response,
+        response_table,
+        summary,
+        write_response,
+    )
 
     loaded = load(case, overrides)
     check_output_file(output, [case])

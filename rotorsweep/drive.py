@@ -105,7 +105,9 @@ class TorqueCurve:
     _coefficients: list = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        from scipy.interpolate import PchipInterpolator  # 0.6 s to import: only a curve drive needs it
+        from scipy.interpolate import (
+            PchipInterpolator,  # 0.6 s to import: only a curve drive needs it
+        )
 
         pchip = PchipInterpolator(np.asarray(self.speeds), np.asarray(self.torques))
         object.__setattr__(self, "_breaks", [float(x) for x in pchip.x])
@@ -157,6 +159,34 @@ class PrescribedSpeed:
 
     def acceleration(self, t: float) -> float:
         return self.acceleration_value
+
+
+def steady_torque(law: DriveLaw, t: float):
+    """The torque (N m) the free-spin drive ``law`` holds at time ``t`` (s), as a function of speeds (rad/s).
+
+    A torque law's own curve at ``t``; a speed controller can give up to its torque limit at any
+    speed.  Not defined for a prescribed speed.
+    """
+    if law.prescribed:
+        raise ValueError("a prescribed speed has no torque curve")
+    if law.states:
+        return lambda speeds: np.full(np.shape(speeds), law.torque_limit)
+
+    def torque(speeds):
+        flat = np.ravel(np.asarray(speeds, dtype=float))
+        return np.array([law.torque(t, float(w)) for w in flat]).reshape(np.shape(speeds))
+
+    return torque
+
+
+def load_curve(load: SpinLoad):
+    """The load torque (N m) of a forward spin as a function of speeds (rad/s)."""
+
+    def torque(speeds):
+        flat = np.ravel(np.asarray(speeds, dtype=float))
+        return np.array([load.torque(float(w), 1) for w in flat]).reshape(np.shape(speeds))
+
+    return torque
 
 
 CONTROLLER_DAMPING = 1.0  # damping ratio of the rigid rotor's closed speed loop (critically damped)

@@ -263,7 +263,7 @@ class Effort:
 
 
 def run_effort(plan) -> Effort:
-    """The effort of a planned run-up (:func:`rotorsweep.runup.plan_run`): its nominal spin and kept modes."""
+    """The effort of a planned run-up (:func:`rotorsweep.plan.plan_run`): its nominal spin and kept modes."""
     formulation = plan.formulation
     revolutions = float(np.trapezoid(np.abs(plan.nominal), plan.times) / (2 * np.pi))
     explicit = formulation.integrator in EXPLICIT

@@ -65,6 +65,8 @@ def _state(verdict: Verdict, k: int) -> Text:
         return Text("passed", style="green")
     if verdict.captured_index == verdict.index[k]:
         return Text("captured", style="red")
+    if verdict.outcome == "slow" and verdict.balance.index == verdict.index[k] and not verdict.passed[k]:
+        return Text("slow", style="yellow")
     return Text("not passed", style="yellow")
 
 
@@ -100,11 +102,25 @@ def verdict_table(verdict: Verdict, title: str = "", all_columns: bool = False) 
 
 def outcome_line(outcome: str, final_speed: float | None, captured_speed: float | None = None) -> Text:
     """One line: the outcome and the final spin speed."""
-    colour = {"passed": "green", "captured": "red", "incomplete": "yellow", "stopped": "cyan"}.get(outcome, "magenta")
+    colour = {"passed": "green", "captured": "red", "slow": "yellow", "incomplete": "yellow", "stopped": "cyan"}.get(
+        outcome, "magenta"
+    )
     text = Text.assemble("outcome: ", (outcome, f"bold {colour}"))
     if final_speed is not None:
         text.append(f"   final spin speed {final_speed:.2f} rad/s ({final_speed * RPM_PER_RAD_S:.0f} rpm)")
     return text
+
+
+def balance_line(verdict: Verdict) -> Text | None:
+    """What the steady torque balance ahead of a captured run says (None when the run was not weighed)."""
+    b = verdict.balance
+    if b is None:
+        return None
+    where = f"critical {b.index}, {b.speed:.2f} to {b.top:.2f} rad/s, {b.resistance} T_res"
+    if b.margin > 0:
+        return Text(f"slow passage: the drive exceeds T_res + T_load by {b.margin:.3g} N m at least ({where}); "
+                    f"at that pace it gets through in about {b.time_to_pass:.3g} s more")
+    return Text(f"captured: T_res + T_load exceeds the drive by up to {-b.margin:.3g} N m ahead ({where})")
 
 
 def show_run(run: RunFile, console: Console, all_columns: bool = False) -> None:
@@ -123,6 +139,8 @@ def show_run(run: RunFile, console: Console, all_columns: bool = False) -> None:
     if run.verdict is not None:
         console.print(verdict_table(run.verdict, all_columns=all_columns))
     console.print(outcome_line(run.outcome, run.verdict.final_speed if run.verdict else None))
+    if run.verdict is not None and (line := balance_line(run.verdict)) is not None:
+        console.print(line)
     if run.message:
         console.print(Text(f"message: {shorten(run.message, MESSAGE_LIMIT)}"))
 

@@ -40,8 +40,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from .fem import DOFS_PER_NODE, U, V, dof
-from .harmonic import orbit_axes, response_function
+from .harmonic import orbit_axes, response_function, translation_axes, unit_response
 from .model import Bearings, RotorModel
+from .reduction import modal_basis
+from .verdict import SteadyBalance, steady_balance
 
 REFINE_HALF_WIDTH = 3.0
 """The grid is refined within +- this many ``zeta omega`` of every critical speed ..."""
@@ -659,3 +661,61 @@ class NonlinearResonance:
         if k == 0:
             return float(speeds[0])
         return float(speeds[k - 1] + (speeds[k] - speeds[k - 1]) * net[k - 1] / (net[k - 1] - net[k]))
+
+
+def nonlinear_resonance(model: RotorModel, index: int, critical: float, stop: float, band: float,
+                        cutoff_ratio: float, load_torque: SpeedFunction) -> NonlinearResonance:
+    """The order-4 whirl branch through forward critical ``index`` (1-based) at ``critical`` rad/s.
+
+    It starts at ``(1 - band)`` times the critical speed from the linear Galerkin whirl and is
+    continued up to ``stop`` (rad/s), on the modes below ``cutoff_ratio`` times ``stop``, as a
+    run-up would keep them; ``load_torque`` (N m) is the case's load at speeds (rad/s).
+    """
+    # dynamics imports the compiled kernels (numba): only the nonlinear path needs them
+    from .dynamics import reduce
+
+    start = critical * (1.0 - band)
+    basis = modal_basis(model, cutoff_ratio * stop)
+    dynamics = reduce(model, basis)
+    to_modal = basis.T @ model.linear_mass()  # the basis is mass-normalised
+    ends = np.array([start, critical])
+    linear = to_modal @ (ends[:, None] ** 2 * unit_response(model, ends, basis)).T
+    branch = trace_whirl(dynamics, start, stop, linear[:, 0], float(np.abs(linear[:, 1]).max()))
+    w = branch.speed
+    dropped = w[:, None] ** 2 * (unit_response(model, w) - unit_response(model, w, basis))
+    amplitude = translation_axes(branch.modal @ basis.T + dropped)
+    return NonlinearResonance(index, branch, amplitude, load_torque(w))
+
+
+# --- the steady balance ahead of a run that ends near a critical speed ---------------------------
+
+BALANCE_POINTS = 201
+"""Speeds of the linear resistive torque from a run's final speed to the top of its critical's band."""
+
+
+def balance_ahead(model: RotorModel, index: int, critical: float, speed: float, band: float, cutoff_ratio: float,
+                  drive_torque: SpeedFunction, load_torque: SpeedFunction) -> SteadyBalance:
+    """The steady balance from ``speed`` to ``critical (1 + band)`` (rad/s) ahead of a spin near ``critical``.
+
+    ``T_res`` is the order-4 whirl branch's on its rising path where the model is of order 4 on
+    isotropic bearings (the linear one there is too low to tell a held spin from a creeping one),
+    else the linear steady response's.  ``drive_torque`` and ``load_torque`` (N m) are functions of
+    speeds (rad/s).
+    """
+    top = critical * (1.0 + band)
+    if model.order == 4 and isotropic_bearings(model.bearings):
+        try:
+            resonance = nonlinear_resonance(model, index, critical, top, band, cutoff_ratio, load_torque)
+        except ValueError:  # no branch traced: weighed against the linear resistance below
+            resonance = None
+        if resonance is not None:
+            rising = resonance.rising  # beyond its end (a fold) a rising spin drops to the low branch and passes
+            w = resonance.branch.speed[rising]
+            held = (resonance.branch.resistive_torque + resonance.load_torque)[rising]
+            ahead = w >= speed
+            if np.count_nonzero(ahead) >= 2:
+                net = drive_torque(w[ahead]) - held[ahead]
+                return steady_balance(index, w[ahead], net, model.spin_inertia, "nonlinear")
+    w = np.linspace(speed, top, BALANCE_POINTS)
+    net = drive_torque(w) - load_torque(w) - resistive_torque_function(model)(w)
+    return steady_balance(index, w, net, model.spin_inertia, "linear")

@@ -34,17 +34,15 @@ from rich import box
 from rich.table import Table
 
 from .case import Case, case_hash, case_to_toml
-from .drive import drive_from_case, load_from_case
+from .drive import drive_from_case, load_curve, load_from_case, steady_torque
 from .errors import CaseError
 from .fem import DOFS_PER_NODE, PHI, THETA, U, V
 from .h5io import as_array, atomic_h5, dataset, read_string_attr, string_attr
-from .harmonic import translation_axes, unit_response
 from .modal import critical_speeds
 from .model import RotorModel, build_model
+from .plan import CRITICAL_BASIS_MODES, CRITICAL_BASIS_RATIO, nominal_speed
 from .readers import open_result
 from .reduction import modal_basis
-from .runup import CRITICAL_BASIS_MODES, CRITICAL_BASIS_RATIO, nominal_speed
-from .verdict import passages_within_reach
 from .response import (
     NonlinearResonance,
     Prediction,
@@ -52,14 +50,15 @@ from .response import (
     SteadyWhirl,
     capture_unbalance_scale,
     isotropic_bearings,
+    nonlinear_resonance,
     predict,
     resistive_torque_function,
     resonance_edges,
     resonances,
     speed_grid,
     steady_whirl,
-    trace_whirl,
 )
+from .verdict import passages_within_reach
 
 KIND = "response"
 
@@ -111,14 +110,9 @@ def base_speeds(case: Case) -> np.ndarray:
     return np.linspace(0.0, top, settings.points + 1)[1:]
 
 
-def _per_speed(function, speeds: np.ndarray) -> np.ndarray:
-    """``function(W)`` of one float speed (rad/s) evaluated at every speed, in the shape of ``speeds``."""
-    return np.array([function(float(w)) for w in np.ravel(speeds)], dtype=float).reshape(np.shape(speeds))
-
-
 def within_reach(case: Case, model, law, criticals: np.ndarray) -> np.ndarray:
     """Forward critical speeds (rad/s) that the nominal (rigid-rotor) speed of the drive ``law`` sweeps over
-    going up in ``run.duration``, as `run` judges reach (:func:`rotorsweep.runup.nominal_speed`)."""
+    going up in ``run.duration``, as `run` judges reach (:func:`rotorsweep.plan.nominal_speed`)."""
     trip = case.drive.trip_time
     times, nominal = nominal_speed(model, law, load_from_case(case), trip, case.run.duration, compiled=False)
     phases = (trip,) if trip is not None and trip < case.run.duration else ()
@@ -148,9 +142,7 @@ def compute_response(case: Case) -> ResponseResult:
     whirl = steady_whirl(model, speeds)
     load = load_from_case(case)
 
-    def load_torque(speeds: np.ndarray) -> np.ndarray:
-        return _per_speed(lambda s: load.torque(s, 1), speeds)
-
+    load_torque = load_curve(load)
     found_resonances = resonances(model, whirl, criticals, zetas, load_torque, case.verdict.band, basis)
     loads = load_torque(speeds)
 
@@ -161,13 +153,8 @@ def compute_response(case: Case) -> ResponseResult:
         drives, scale = np.full(speeds.size, np.nan), np.full(criticals.size, np.nan)
         prediction = None if law is None else Prediction("passed")
     else:
-        steady_time = case.run.duration  # a drive whose torque depends on time is taken at the end of the run
+        drive_torque = steady_torque(law, case.run.duration)  # a drive's torque at the end of the run
         resistive = resistive_torque_function(model)
-
-        def drive_torque(speeds: np.ndarray) -> np.ndarray:
-            if law.states:  # a controlled drive can give up to its limit at any speed
-                return np.full(np.shape(speeds), law.torque_limit)
-            return _per_speed(lambda s: law.torque(steady_time, s), speeds)
 
         def net_torque(speeds: np.ndarray) -> np.ndarray:
             return drive_torque(speeds) - load_torque(speeds) - resistive(speeds)
@@ -194,9 +181,6 @@ def nonlinear_response(case: Case, model: RotorModel, criticals: np.ndarray, top
     modes below ``run.cutoff_ratio`` times that speed, as a run-up would keep them.  ``drive_torque``
     (N m at speeds in rad/s) is None for a prescribed speed or no drive: then there is no prediction.
     """
-    # dynamics imports the compiled kernels (numba): only the nonlinear path needs them
-    from .dynamics import reduce
-
     if case.model.order != 4:
         return NonlinearResult("model.order = 2: the response is linear; no nonlinear branches", [], None)
     if not isotropic_bearings(model.bearings):
@@ -204,20 +188,11 @@ def nonlinear_response(case: Case, model: RotorModel, criticals: np.ndarray, top
             "anisotropic bearings: the steady whirl is not circular, only the linear response is given", [], None
         )
     edges = resonance_edges(criticals)
-    found = []
-    for k, critical in enumerate(criticals):
-        start = critical * (1.0 - case.verdict.band)
-        stop = min(edges[k + 1], top)
-        basis = modal_basis(model, case.run.cutoff_ratio * stop)
-        dynamics = reduce(model, basis)
-        to_modal = basis.T @ model.linear_mass()  # the basis is mass-normalised
-        ends = np.array([start, critical])
-        linear = to_modal @ (ends[:, None] ** 2 * unit_response(model, ends, basis)).T
-        branch = trace_whirl(dynamics, start, stop, linear[:, 0], float(np.abs(linear[:, 1]).max()))
-        w = branch.speed
-        dropped = w[:, None] ** 2 * (unit_response(model, w) - unit_response(model, w, basis))
-        amplitude = translation_axes(branch.modal @ basis.T + dropped)
-        found.append(NonlinearResonance(k + 1, branch, amplitude, load_torque(w)))
+    found = [
+        nonlinear_resonance(model, k + 1, critical, min(edges[k + 1], top), case.verdict.band, case.run.cutoff_ratio,
+                            load_torque)
+        for k, critical in enumerate(criticals)
+    ]
     prediction = None
     if drive_torque is not None:
         prediction = Prediction("passed")

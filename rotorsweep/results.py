@@ -15,7 +15,7 @@ import numpy as np
 
 from .h5io import dataset, read_string_attr, string_attr
 from .readers import open_result
-from .verdict import Verdict
+from .verdict import SteadyBalance, Verdict
 
 SPIN_UNITS = {"angle": "rad", "speed": "rad/s", "drive_torque": "N m", "load_torque": "N m"}
 CONTROLLER_UNITS = {"commanded_torque": "N m", "torque_limited": "1"}
@@ -111,9 +111,17 @@ class RunWriter:
         g.attrs["spin_acceleration"] = verdict.spin_acceleration
         g.attrs["nominal_acceleration"] = verdict.nominal_acceleration
         g.attrs["stop_time"] = verdict.stop_time
-        g.attrs["units"] = (
-            "final_speed, captured_speed: rad/s; spin_acceleration, nominal_acceleration: rad/s^2; stop_time: s"
-        )
+        units = "final_speed, captured_speed: rad/s; spin_acceleration, nominal_acceleration: rad/s^2; stop_time: s"
+        b = verdict.balance
+        if b is not None:
+            g.attrs["balance_index"] = b.index
+            g.attrs["balance_speed"] = b.speed
+            g.attrs["balance_top"] = b.top
+            g.attrs["balance_margin"] = b.margin
+            g.attrs["balance_time_to_pass"] = b.time_to_pass
+            string_attr(g, "balance_resistance", b.resistance)
+            units += "; balance_speed, balance_top: rad/s; balance_margin: N m; balance_time_to_pass: s"
+        g.attrs["units"] = units
         for key, value in thresholds.items():
             g.attrs[key] = value
 
@@ -131,6 +139,17 @@ class RunFile:
     verdict: Verdict | None
     duration: float
     samples: int
+
+
+def _balance(g: h5py.Group) -> SteadyBalance | None:
+    """The steady balance of a verdict group, None where the run was not weighed (or the file predates it)."""
+    if "balance_index" not in g.attrs:
+        return None
+    return SteadyBalance(
+        index=int(g.attrs["balance_index"]), speed=float(g.attrs["balance_speed"]), top=float(g.attrs["balance_top"]),
+        margin=float(g.attrs["balance_margin"]), time_to_pass=float(g.attrs["balance_time_to_pass"]),
+        resistance=read_string_attr(g, "balance_resistance"),
+    )
 
 
 def read_run(path: str | Path) -> RunFile:
@@ -166,6 +185,7 @@ def read_run(path: str | Path) -> RunFile:
                 spin_acceleration=float(g.attrs["spin_acceleration"]),
                 nominal_acceleration=float(g.attrs["nominal_acceleration"]),
                 stop_time=float(g.attrs.get("stop_time", np.nan)),
+                balance=_balance(g),
             )
         t = f["time"]
         attrs = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in f.attrs.items() if k != "case"}

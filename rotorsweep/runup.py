@@ -1,16 +1,4 @@
-"""A run-up from a case to a result file: model, formulation choice, integration, verdict.
-
-``method = "auto"`` integrates the Galerkin projection on the undamped modes at rest below
-``cutoff_ratio`` (1.5) times the highest nominal spin speed of the run — counted at rest and at
-that speed, where gyroscopic coupling has lowered the backward whirls — with the explicit DOP853.
-The discarded modes lie above every excitation frequency (the unbalance force turns at the
-spin speed) and respond to it quasi-statically; their share is added back to every reported
-response by residual flexibility at the current spin speed (``reduction``), and more modes are
-kept until the steady response so corrected is complete within ``run.completeness_tolerance``
-across the run's speeds.  Removing them removes the stiffness that would otherwise hold the
-explicit steps at their stability limit (docs/performance.md).  ``method = "full"`` integrates
-every finite-element DOF with the implicit Radau method.
-"""
+"""A planned run-up (:mod:`rotorsweep.plan`) integrated and recorded: samples, verdict, result file."""
 
 from __future__ import annotations
 
@@ -22,64 +10,19 @@ from pathlib import Path
 import numpy as np
 
 from .case import Case, case_hash, case_to_toml
-from .drive import DriveLaw, SpinLoad, drive_from_case, load_from_case
-from .dynamics import RotorDynamics, reduce, rigid_spin
+from .drive import load_curve, steady_torque
 from .errors import SolverError
 from .fem import DOFS_PER_NODE, PHI, THETA, U, V
 from .h5io import atomic_h5, string_attr
-from .modal import CriticalSpeeds, critical_speeds, modes_below
-from .model import Bearings, RotorModel, build_model
-from .reduction import ResidualResponse, complete_basis, modal_basis
+from .model import Bearings
+from .plan import RunPlan, plan_run
+from .reduction import ResidualResponse
+from .response import balance_ahead
 from .results import RunWriter
 from .transient import Chunk, RunupProblem, integrate
-from .verdict import Passage, PassageTracker, Verdict, judge, passages_within_reach
+from .verdict import PassageTracker, SteadyBalance, Verdict, judge
 
-CRITICAL_BASIS_RATIO = 5.0  # critical speeds of a run are found on the modes below this x the search speed
-CRITICAL_BASIS_MODES = 24  # ... and on this many modes at least
-RESIDUAL_RANGE = 1.05  # the residual table reaches this x the top nominal speed
-NOMINAL_SAMPLES = 2000  # samples of the rigid rotor's speed over the run (reach and phases)
 Progress = Callable[[float, float, int], None]  # (simulated time s, spin speed rad/s, criticals passed)
-
-
-@dataclass(frozen=True)
-class Formulation:
-    """How the run is integrated: ``method`` (modal | full), ``integrator`` and the kept modes.
-
-    ``residual`` adds the dropped modes' share to the response (None for the full model), and
-    ``completeness`` is the largest relative error of the corrected steady response (1).
-    """
-
-    method: str
-    integrator: str
-    cutoff: float | None  # rad/s; None for the full model
-    dynamics: RotorDynamics
-    residual: ResidualResponse | None = None
-    completeness: float = 0.0
-
-
-def choose_formulation(
-    case: Case, model: RotorModel, speed_range: tuple[float, float], campbell_basis: np.ndarray | None = None
-) -> Formulation:
-    """Resolve ``run.method`` and ``run.integrator`` (``auto``) for this case; see the module docstring.
-
-    ``speed_range`` (rad/s) is the lowest and highest nominal spin speed of the run.  The modal
-    cutoff also counts the modes below it at the top speed (on ``campbell_basis`` if given), so a
-    backward whirl that gyroscopic coupling brings below the cutoff is kept.
-    """
-    method = "modal" if case.run.method == "auto" else case.run.method
-    integrator = case.run.integrator
-    if integrator == "auto":
-        integrator = "DOP853" if method == "modal" else "Radau"
-    if method != "modal":
-        return Formulation(method, integrator, None, reduce(model, modal_basis(model, None)))
-    low, top = speed_range
-    cutoff = case.run.cutoff_ratio * max(top, 1.0)
-    spinning = modes_below(model, cutoff, top, campbell_basis)
-    reduced = complete_basis(
-        model, cutoff, min(low, 0.0), RESIDUAL_RANGE * top + 1.0, case.run.completeness_tolerance,
-        min_modes=max(2, spinning),
-    )
-    return Formulation(method, integrator, cutoff, reduce(model, reduced.basis), reduced.residual, reduced.completeness)
 
 
 @dataclass
@@ -152,56 +95,9 @@ class Sampler:
         }
 
 
-def nominal_speed(model: RotorModel, law: DriveLaw, load: SpinLoad, trip_time: float | None,
-                  duration: float, compiled: bool = True) -> tuple[np.ndarray, np.ndarray]:
-    """Times (s) and spin speeds (rad/s) of the rigid rotor (no vibration) under the same drive and load.
-
-    The same problem as the run-up on no lateral coordinates: stick, trip and controller included.
-    ``compiled=False`` takes the numpy statement of the equations (no compiled kernel to load).
-    """
-    rigid = RunupProblem(rigid_spin(model), law, load, trip_time, compiled)
-    chunks = list(integrate(rigid, duration, NOMINAL_SAMPLES / duration, duration, 1e-9, 1e-9, "DOP853"))
-    return np.concatenate([c.t for c in chunks]), np.concatenate([c.y[rigid.speed_index] for c in chunks])
-
-
-@dataclass(frozen=True)
-class RunPlan:
-    """What a run-up needs before its file exists: the steps of :func:`plan_run`, in order.
-
-    ``times`` (s) and ``nominal`` (rad/s): the rigid rotor's speed; ``criticals``: the linear model's
-    critical speeds up to beyond the run's reach; ``passages``: those the verdict judges.
-    """
-
-    model: RotorModel
-    law: DriveLaw
-    load: SpinLoad
-    times: np.ndarray
-    nominal: np.ndarray
-    criticals: CriticalSpeeds
-    passages: list[Passage]
-    formulation: Formulation
-
-
-def plan_run(case: Case) -> RunPlan:
-    """Model, drive and load, nominal speed, critical speeds and passages, formulation."""
-    model = build_model(case)
-    law = drive_from_case(case, model.spin_inertia)
-    load = load_from_case(case)
-    duration, trip = case.run.duration, case.drive.trip_time
-    times, nominal = nominal_speed(model, law, load, trip, duration)
-    top, low = float(nominal.max()), float(nominal.min())
-    search = 1.25 * top * (1 + case.verdict.band) + 1.0
-    # on the modes below 5x the search speed (24 at least): within ~3e-6 of the full model's, and
-    # independent of the mesh size (the full first-order eigenproblem costs 14 s at 40 elements)
-    basis = modal_basis(model, CRITICAL_BASIS_RATIO * search, min_modes=CRITICAL_BASIS_MODES)
-    found = critical_speeds(model, max_speed=search, basis=basis)
-    phases = (trip,) if trip is not None and trip < duration else ()
-    passages = passages_within_reach(found.forward, times, nominal, phases)
-    formulation = choose_formulation(case, model, (low, top), basis)
-    return RunPlan(model, law, load, times, nominal, found, passages, formulation)
-
-
-def run_case(case: Case, output: str | Path, progress: Progress | None = None, plan: RunPlan | None = None) -> RunSummary:
+def run_case(
+    case: Case, output: str | Path, progress: Progress | None = None, plan: RunPlan | None = None
+) -> RunSummary:
     """Run the case's run-up (planned by :func:`plan_run` unless ``plan`` is given) and write ``output``;
     the file always exists afterwards.
 
@@ -265,6 +161,8 @@ def run_case(case: Case, output: str | Path, progress: Progress | None = None, p
                 tracker, t_tail, speed_tail, nominal_rate, case.verdict.capture_fraction,
                 case.verdict.capture_revolutions, held_since,
             )
+            if verdict.outcome == "captured":
+                verdict = verdict.weighed(weigh_capture(plan, case, verdict, float(t_tail[-1]), problem.tripped))
             writer.write_verdict(verdict, case.verdict.model_dump())
         if outcome == "running":
             outcome = verdict.outcome
@@ -278,6 +176,14 @@ def run_case(case: Case, output: str | Path, progress: Progress | None = None, p
     if interrupted:
         raise KeyboardInterrupt
     return summary
+
+
+def weigh_capture(plan: RunPlan, case: Case, verdict: Verdict, end: float, tripped) -> SteadyBalance:
+    """The steady torque balance ahead of a run captured at ``verdict.captured_index`` that ended at ``end`` (s)."""
+    critical = float(plan.criticals.forward[verdict.captured_index - 1])
+    drive = (lambda speeds: np.zeros(np.shape(speeds))) if tripped(end) else steady_torque(plan.law, end)
+    return balance_ahead(plan.model, verdict.captured_index, critical, verdict.final_speed, case.verdict.band,
+                         case.run.cutoff_ratio, drive, load_curve(plan.load))
 
 
 def _tail_samples(final_speed: float, case: Case) -> int:

@@ -34,7 +34,7 @@ from .h5io import atomic_h5, dataset, exclusive, string_attr
 from .results import RunFile, read_run
 from .runup import run_case
 
-COMPLETED = ("stopped", "passed", "captured", "incomplete")
+COMPLETED = ("stopped", "passed", "captured", "slow", "incomplete")
 NOT_STARTED = "interrupted before its run-up started"
 STUDY_LOCK = "rotorsweep.lock"  # in a study's directory, held while a sweep or boundary writes there
 SEPARATOR = "__"  # between the KEY=VALUE parts of a point's file name

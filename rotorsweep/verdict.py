@@ -21,12 +21,17 @@ Definitions (thresholds are the case's ``[verdict]`` keys, see docs/results.md):
   ``sqrt(F_x^2 + F_y^2)`` over all bearings in the same part of the speed axis.
 * The run *stopped* when the spin is held at rest by the Coulomb load at the end (it came to
   rest and stayed, or never started).
-* Outcome: ``stopped``; else ``captured``; else ``passed`` if every passage was passed; else ``incomplete`` (the duration ended before the spin got through).
+* A run judged captured is weighed against the steady torque balance ahead of its final speed
+  (:meth:`Verdict.weighed`, :func:`rotorsweep.response.balance_ahead`): where the drive exceeds
+  ``T_res + T_load`` all the way to the top of the band, no equilibrium can hold the spin, and
+  the run is a *slow* passage, still creeping through when the duration ended.
+* Outcome: ``stopped``; else ``captured`` or ``slow``; else ``passed`` if every passage was
+  passed; else ``incomplete`` (the duration ended before the spin got through).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -149,6 +154,38 @@ def _crossing(t: np.ndarray, speed: np.ndarray, critical: float, passage: Passag
 
 
 @dataclass(frozen=True)
+class SteadyBalance:
+    """The steady torque balance ahead of a spin at ``speed`` (rad/s) near forward critical ``index``.
+
+    ``margin`` (N m) is the least ``T_drive - T_load - T_res`` from ``speed`` to ``top`` (rad/s,
+    the top of the critical's band): positive, no steady equilibrium lies ahead and the spin is
+    still creeping through; zero or negative, it is held at the first speed where the net torque
+    reaches zero.  ``time_to_pass`` (s) is the quasi-static passage time ``J int dW / net`` over
+    that range (inf when ``margin <= 0``); where the net torque has a smooth minimum ``margin``
+    it grows like ``margin^(-1/2)``.  ``resistance`` names ``T_res``: ``linear`` or ``nonlinear``
+    (the order-4 whirl branch a rising spin follows).
+    """
+
+    index: int
+    speed: float
+    top: float
+    margin: float
+    time_to_pass: float
+    resistance: str
+
+
+def steady_balance(index: int, speeds: np.ndarray, net: np.ndarray, inertia: float, resistance: str) -> SteadyBalance:
+    """The balance from net torques ``net`` (N m) at increasing ``speeds`` (rad/s); ``inertia`` in kg m^2."""
+    speeds, net = np.asarray(speeds, dtype=float), np.asarray(net, dtype=float)
+    margin = float(net.min())
+    time_to_pass = np.inf
+    if margin > 0:
+        rate = inertia / net  # s per rad/s
+        time_to_pass = float(np.sum(0.5 * (rate[1:] + rate[:-1]) * np.diff(speeds)))
+    return SteadyBalance(index, float(speeds[0]), float(speeds[-1]), margin, time_to_pass, resistance)
+
+
+@dataclass(frozen=True)
 class Verdict:
     """Per forward critical speed within reach (arrays), and the run's outcome."""
 
@@ -170,6 +207,7 @@ class Verdict:
     spin_acceleration: float  # mean over the capture window (rad/s^2)
     nominal_acceleration: float  # of the rigid rotor at the final speed (rad/s^2)
     stop_time: float = np.nan  # when the spin came to rest for good (s); NaN unless stopped
+    balance: SteadyBalance | None = None  # the steady torque balance ahead of a run that ends in a critical's band
 
     def as_json(self) -> dict:
         """The ``--json`` document (SI units: rad/s, s, m)."""
@@ -189,13 +227,30 @@ class Verdict:
             for k in range(self.criticals.size)
         ]
         captured = None if self.captured_index is None else {"index": self.captured_index, "speed": self.captured_speed}
+        balance = None
+        if self.balance is not None:
+            b = self.balance
+            balance = {"index": b.index, "speed": b.speed, "top": b.top, "margin": b.margin,
+                       "time_to_pass": _finite_or_none(b.time_to_pass), "resistance": b.resistance}
         return {
             "outcome": self.outcome,
             "final_speed": self.final_speed,
             "stop_time": _finite_or_none(self.stop_time),
             "criticals": criticals,
             "captured": captured,
+            "steady_balance": balance,
         }
+
+    def weighed(self, balance: SteadyBalance) -> Verdict:
+        """This verdict against the steady torque balance ahead of a ``captured`` run (the slow-passage rule).
+
+        A captured spin with no steady equilibrium ahead (``balance.margin > 0``: the drive exceeds
+        ``T_res + T_load`` up to the top of the band) is still creeping through, and the outcome
+        becomes ``slow``; with an equilibrium ahead the capture stands.  Either way the balance is kept.
+        """
+        if self.outcome == "captured" and balance.margin > 0:
+            return replace(self, outcome="slow", captured_index=None, captured_speed=None, balance=balance)
+        return replace(self, balance=balance)
 
 
 def _finite_or_none(value: float) -> float | None:

@@ -11,7 +11,7 @@ from typer.testing import CliRunner
 
 from rotorsweep import cli, guards
 from rotorsweep.case import load_case
-from rotorsweep.runup import plan_run
+from rotorsweep.plan import plan_run
 
 ROOT = Path(__file__).resolve().parents[1]
 PAPER = ROOT / "cases" / "paper_table2.toml"

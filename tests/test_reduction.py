@@ -23,7 +23,7 @@ from rotorsweep.harmonic import (
 )
 from rotorsweep.model import build_model
 from rotorsweep.reduction import complete_basis, completeness_error, undamped_modes
-from rotorsweep.runup import choose_formulation
+from rotorsweep.plan import choose_formulation
 
 from conftest import PAPER_CASE
 

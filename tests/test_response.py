@@ -149,6 +149,40 @@ def test_prediction_matches_the_run_below_and_above_the_pass_torque(jeffcott, si
         assert prediction.captured_index == 0 and np.isnan(prediction.captured_speed)
 
 
+@pytest.mark.parametrize("fraction", [0.995, 1.005])
+def test_slow_passage_rule_against_the_run_given_time(jeffcott, simulate, fraction):
+    """Torque just below and above the pass torque, 6 s: both runs end creeping in the band and the
+    tail-slope rule calls them ``captured``.  Weighed against the steady balance, 0.995 stays captured
+    (the net torque reaches zero ahead) and 1.005 becomes ``slow``, with a margin of at least the
+    0.5 % of the pass torque it has at the peak of ``T_res``.  Given 6 s + 3 x its quasi-static time to pass, the slow one passes; the time it takes is
+    above the quasi-static estimate (the whirl lags behind the rising speed) by less than 1.6 x."""
+    rotor = jeffcott(**SOMMERFELD)
+    probe = rotor.case({"kind": "torque", "torque": 1.0, "initial_speed": 20.0}, {"duration": 4.0},
+                       response={"max_speed": 3.0 * rotor.omega})
+    (r,) = compute_response(case_from_dict(probe)).resonances
+
+    def case(duration):
+        return rotor.case({"kind": "torque", "torque": fraction * r.pass_torque, "initial_speed": 20.0},
+                          {"duration": duration, "rtol": 1e-8}, verdict={"capture_revolutions": 5.0})
+
+    short = simulate(case(6.0), "short.h5").summary.verdict
+    balance = short.balance
+    print(f"measured: {fraction} x pass torque, 6 s: {short.outcome} at {short.final_speed:.4f} rad/s, "
+          f"margin {balance.margin:.3e} N m, quasi-static time to pass {balance.time_to_pass:.3f} s")
+    assert balance.index == 1 and balance.resistance == "linear"
+    if fraction < 1:
+        assert short.outcome == "captured" and balance.margin < 0
+        return
+    assert short.outcome == "slow" and short.captured_index is None
+    assert balance.margin >= 0.98 * (fraction - 1) * r.pass_torque  # at least the margin at the peak of T_res
+    run = simulate(case(6.0 + 3.0 * balance.time_to_pass), "long.h5")
+    reached = float(run.t[np.argmax(run.speed >= balance.top)])
+    print(f"measured: reaches the band top after {reached - 6.0:.3f} s more, "
+          f"{(reached - 6.0) / balance.time_to_pass:.3f} x the estimate")
+    assert run.summary.outcome == "passed"
+    assert 1.0 < (reached - 6.0) / balance.time_to_pass < 1.6
+
+
 def test_criticals_out_of_reach_are_not_captured(jeffcott):
     """A weak drive whose nominal speed stays below the critical in ``run.duration``: nothing in reach."""
     rotor = jeffcott(**SOMMERFELD)
@@ -422,6 +456,22 @@ def test_nonlinear_prediction_is_the_captured_run_of_the_paper_rotor(tmp_path):
     assert predicted.outcome == "captured" and predicted.captured_index == 2
     assert predicted.captured_speed == pytest.approx(summary_.verdict.final_speed, rel=1e-3)
     assert result.prediction.captured_speed < 0.995 * summary_.verdict.final_speed
+
+
+@pytest.mark.slow
+def test_slow_passage_at_order_4_is_weighed_on_the_hardening_branch(tmp_path):
+    """4.2 g at the paper's 3rd critical, 25 s: with T = 0.1 N m the run is held (the order-4 branch's
+    resistance exceeds the drive ahead), with 0.1005 N m it is still creeping through.  The linear
+    resistance, lower by 1.5 % at its peak, would call both slow."""
+    outcomes = {}
+    for torque in (0.1, 0.1005):
+        case = load_case(PAPER_CASE, ["unbalance.0.mass=4.2e-3", f"drive.torque={torque}", "run.duration=25.0"])
+        verdict = run_case(case, tmp_path / f"{torque}.h5").verdict
+        outcomes[torque] = verdict.outcome
+        print(f"measured: 4.2 g, {torque} N m: {verdict.outcome} at {verdict.final_speed:.3f} rad/s, "
+              f"margin {verdict.balance.margin:.2e} N m ({verdict.balance.resistance})")
+        assert verdict.balance.index == 3 and verdict.balance.resistance == "nonlinear"
+    assert outcomes == {0.1: "captured", 0.1005: "slow"}
 
 
 def test_anisotropic_bearings_give_the_linear_answer_with_a_note():

@@ -31,7 +31,8 @@ from rotorsweep.reduction import modal_basis
 from rotorsweep.fem import U, V, dof
 from rotorsweep.modal import campbell, modes_below
 from rotorsweep.model import build_model
-from rotorsweep.runup import choose_formulation, run_case
+from rotorsweep.plan import choose_formulation
+from rotorsweep.runup import run_case
 from rotorsweep.transient import RunupProblem
 
 ROOT = Path(__file__).resolve().parents[1]
