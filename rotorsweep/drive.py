@@ -4,8 +4,8 @@ A *torque* law gives the applied torque ``T(t, omega)`` (N m) and leaves the spi
 vibration can hold it back (Sommerfeld effect).  A *prescribed-speed* law fixes ``omega(t)``; the
 torque that keeps it there is an output.  A *controlled* law is a speed controller with a torque
 limit: it carries one state of its own (the integral of the speed error).  A new drive kind is
-one new class with ``prescribed``, ``initial_speed`` and either ``torque(t, speed)`` or
-``acceleration(t)`` (or, with a state, ``command``), and one line in :func:`drive_from_case`.
+one new class that meets one of the protocols :class:`TorqueLaw`, :class:`PrescribedLaw` or
+:class:`ControlledLaw`, and one line in :func:`drive_from_case`.
 docs/model.md, sect. 7, states every law.
 """
 
@@ -13,23 +13,51 @@ from __future__ import annotations
 
 import bisect
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import Protocol, runtime_checkable
 
 import numpy as np
 
 from .case import Case
 
 
+@runtime_checkable
 class DriveLaw(Protocol):
-    """What :class:`rotorsweep.transient.RunupProblem` needs of a drive."""
+    """What every drive law has; :class:`rotorsweep.transient.RunupProblem` reads these first.
 
-    prescribed: bool  # True: ``acceleration(t)`` prescribes the spin; False: ``torque(t, speed)`` drives it
+    ``prescribed`` and ``states`` say which of the three kinds below the law is, and so which
+    method the run calls: :class:`TorqueLaw`, :class:`PrescribedLaw` or :class:`ControlledLaw`.
+    """
+
+    prescribed: bool  # True: the law prescribes the spin (PrescribedLaw)
     initial_speed: float  # rad/s
-    states: int  # extra states of the drive in the integrated vector (0, or 1 for a controller)
+    states: int  # extra states of the drive in the integrated vector: 0, or 1 for a ControlledLaw
     breaks: tuple[float, ...]  # times (s) where the law changes form: the integration stops there
+
+
+@runtime_checkable
+class TorqueLaw(DriveLaw, Protocol):
+    """A free-spin drive without states of its own (``prescribed`` False, ``states`` 0)."""
 
     def torque(self, t: float, speed: float) -> float:
         """Drive torque (N m) at time ``t`` (s) and spin speed ``speed`` (rad/s)."""
+
+
+@runtime_checkable
+class PrescribedLaw(DriveLaw, Protocol):
+    """A prescribed spin (``prescribed`` True): the drive torque is the reaction, an output."""
+
+    def acceleration(self, t: float) -> float:
+        """Spin acceleration (rad/s^2) at time ``t`` (s)."""
+
+
+@runtime_checkable
+class ControlledLaw(DriveLaw, Protocol):
+    """A free-spin drive with ``states`` states of its own (a speed controller), limited to ``torque_limit``."""
+
+    torque_limit: float  # N m
+
+    def command(self, t: float, speed: float, state: float) -> tuple[float, float, float]:
+        """Applied torque (N m), the rate of the state and the commanded (unclipped) torque (N m)."""
 
 
 @dataclass(frozen=True)

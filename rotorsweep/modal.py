@@ -28,6 +28,7 @@ from scipy.optimize import brentq, linear_sum_assignment
 
 from .fem import DOFS_PER_NODE, U, V
 from .model import RotorModel
+from .reduction import undamped_modes
 
 PLANAR = 1e-6
 """Orbit sense ``|s|`` below which a mode is planar (whirl 0), e.g. anisotropic bearings at rest."""
@@ -152,9 +153,8 @@ def normal_modes(model: RotorModel) -> tuple[np.ndarray, np.ndarray]:
     Returns all ``n_dofs`` frequencies (rad/s, ascending; rigid-body modes give ~0) and the real
     mode shapes (n_dofs, n_dofs), one per row, largest translation 1 (m).
     """
-    k = model.stiffness
-    eigenvalues, vectors = scipy.linalg.eigh(0.5 * (k + k.T), model.linear_mass())
-    return np.sqrt(np.clip(eigenvalues, 0.0, None)), _unit_peak(vectors.T)
+    frequencies, vectors = undamped_modes(model)
+    return frequencies, _unit_peak(vectors.T)
 
 
 def natural_frequencies(model: RotorModel) -> np.ndarray:

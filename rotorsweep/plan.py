@@ -39,12 +39,15 @@ class Formulation:
 
     ``residual`` adds the dropped modes' share to the response (None for the full model), and
     ``completeness`` is the largest relative error of the corrected steady response (1).
+    ``rate_scale`` (rad/s) turns the displacement tolerance into the rates' tolerance: the modal
+    cutoff, or for the full model the top nominal speed.
     """
 
     method: str
     integrator: str
     cutoff: float | None  # rad/s; None for the full model
     dynamics: RotorDynamics
+    rate_scale: float
     residual: ResidualResponse | None = None
     completeness: float = 0.0
 
@@ -63,7 +66,7 @@ def choose_formulation(
     if integrator == "auto":
         integrator = "DOP853" if method == "modal" else "Radau"
     if method != "modal":
-        return Formulation(method, integrator, None, reduce(model, modal_basis(model, None)))
+        return Formulation(method, integrator, None, reduce(model, modal_basis(model, None)), speed_range[1] or 1.0)
     low, top = speed_range
     cutoff = case.run.cutoff_ratio * max(top, 1.0)
     spinning = modes_below(model, cutoff, top, campbell_basis)
@@ -71,7 +74,9 @@ def choose_formulation(
         model, cutoff, min(low, 0.0), RESIDUAL_RANGE * top + 1.0, case.run.completeness_tolerance,
         min_modes=max(2, spinning),
     )
-    return Formulation(method, integrator, cutoff, reduce(model, reduced.basis), reduced.residual, reduced.completeness)
+    return Formulation(
+        method, integrator, cutoff, reduce(model, reduced.basis), cutoff, reduced.residual, reduced.completeness
+    )
 
 
 def nominal_speed(model: RotorModel, law: DriveLaw, load: SpinLoad, trip_time: float | None,

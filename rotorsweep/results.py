@@ -25,6 +25,9 @@ BEARING_UNITS = {"force_x": "N", "force_y": "N"}
 ENERGY_UNITS = {name: "J" for name in ("kinetic", "potential", "drive_work", "load_work", "dissipated")}
 
 
+KIND = "run"
+
+
 class RunWriter:
     """Streams the samples of one run into an open HDF5 file."""
 
@@ -60,6 +63,28 @@ class RunWriter:
                     ds.dims[axis].attach_scale(f[dim])
                 self.series[f"{group}/{name}"] = ds
         self.samples = 0
+
+    def write_header(self, case_text: str, case_hash: str, method: str, integrator: str, modes_kept: int,
+                     modal_cutoff: float | None, completeness: float) -> None:
+        """The root attributes known before the first sample: the case, and how it is integrated."""
+        f = self.f
+        string_attr(f, "kind", KIND)
+        string_attr(f, "case", case_text)
+        string_attr(f, "case_hash", case_hash)
+        string_attr(f, "method", method)
+        string_attr(f, "integrator", integrator)
+        f.attrs["modes_kept"] = modes_kept
+        f.attrs["modal_cutoff"] = np.nan if modal_cutoff is None else modal_cutoff
+        f.attrs["completeness"] = completeness
+        f.attrs["units"] = "modal_cutoff: rad/s; completeness: 1; wall_time: s"
+
+    def write_outcome(self, outcome: str, message: str, wall_time: float, stats: dict[str, int]) -> None:
+        """The root attributes of the end: outcome, message, wall time (s) and the solver's counts."""
+        string_attr(self.f, "outcome", outcome)
+        string_attr(self.f, "message", message)
+        self.f.attrs["wall_time"] = wall_time
+        for key, value in stats.items():
+            self.f.attrs[key] = value
 
     def append(self, t: np.ndarray, values: dict[str, np.ndarray]) -> None:
         """Append samples at times ``t`` (s); ``values`` maps ``group/name`` to arrays led by the sample axis."""
@@ -155,7 +180,7 @@ def _balance(g: h5py.Group) -> SteadyBalance | None:
 def read_run(path: str | Path) -> RunFile:
     """Read the summary (not the time series) of a run result file; FileKindError if it is not one."""
     path = Path(path)
-    with open_result(path, "run", attrs=("outcome",)) as f:
+    with open_result(path, KIND, attrs=("outcome",)) as f:
         verdict = None
         if "verdict" in f:
             g = f["verdict"]

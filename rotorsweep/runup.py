@@ -13,7 +13,7 @@ from .case import Case, case_hash, case_to_toml
 from .drive import load_curve, steady_torque
 from .errors import SolverError
 from .fem import DOFS_PER_NODE, PHI, THETA, U, V
-from .h5io import atomic_h5, string_attr
+from .h5io import atomic_h5
 from .model import Bearings
 from .plan import RunPlan, plan_run
 from .reduction import ResidualResponse
@@ -107,12 +107,12 @@ def run_case(
     started = time.perf_counter()
     plan = plan_run(case) if plan is None else plan
     model, law, load, formulation, found = plan.model, plan.law, plan.load, plan.formulation, plan.criticals
-    duration, trip, top = case.run.duration, case.drive.trip_time, float(plan.nominal.max())
+    duration, trip = case.run.duration, case.drive.trip_time
     dyn = formulation.dynamics
     problem = RunupProblem(dyn, law, load, trip)
     problem.warm_up()
     basis_scale = float(np.max(np.abs(dyn.basis)))
-    atol = problem.absolute_tolerance(case.run.atol, basis_scale, formulation.cutoff or top or 1.0)
+    atol = problem.absolute_tolerance(case.run.atol, basis_scale, formulation.rate_scale)
     tracker = PassageTracker(found.forward, plan.passages, case.verdict.band)
     sampler = Sampler(problem, formulation.residual, model.bearings)
     chunk_samples = max(1, int(round(case.run.chunk * case.run.output_rate)))
@@ -121,16 +121,10 @@ def run_case(
     stats = {"nfev": 0, "njev": 0, "nlu": 0}
     verdict, held_since = None, float("nan")
     with atomic_h5(output) as f:
-        string_attr(f, "kind", "run")
-        string_attr(f, "case", case_to_toml(case))
-        string_attr(f, "case_hash", case_hash(case))
-        string_attr(f, "method", formulation.method)
-        string_attr(f, "integrator", formulation.integrator)
-        f.attrs["modes_kept"] = dyn.size if formulation.method == "modal" else 0
-        f.attrs["modal_cutoff"] = formulation.cutoff if formulation.cutoff is not None else np.nan
-        f.attrs["completeness"] = formulation.completeness
-        f.attrs["units"] = "modal_cutoff: rad/s; completeness: 1; wall_time: s"
         writer = RunWriter(f, model.mesh.z, chunk_samples, model.bearings.node.size, controlled=law.states > 0)
+        writer.write_header(case_to_toml(case), case_hash(case), formulation.method, formulation.integrator,
+                            dyn.size if formulation.method == "modal" else 0, formulation.cutoff,
+                            formulation.completeness)
         writer.write_criticals(found.forward, found.backward)
         try:
             for chunk in integrate(
@@ -166,12 +160,8 @@ def run_case(
             writer.write_verdict(verdict, case.verdict.model_dump())
         if outcome == "running":
             outcome = verdict.outcome
-        string_attr(f, "outcome", outcome)
-        string_attr(f, "message", message)
         wall = time.perf_counter() - started
-        f.attrs["wall_time"] = wall
-        for key, value in stats.items():
-            f.attrs[key] = value
+        writer.write_outcome(outcome, message, wall, stats)
     summary = RunSummary(Path(output), outcome, verdict, message, wall, stats)
     if interrupted:
         raise KeyboardInterrupt
