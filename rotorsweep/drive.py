@@ -133,9 +133,7 @@ class TorqueCurve:
     _coefficients: list = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        from scipy.interpolate import (
-            PchipInterpolator,  # 0.6 s to import: only a curve drive needs it
-        )
+        from scipy.interpolate import PchipInterpolator  # slow to import: only a curve drive needs it
 
         pchip = PchipInterpolator(np.asarray(self.speeds), np.asarray(self.torques))
         object.__setattr__(self, "_breaks", [float(x) for x in pchip.x])

@@ -51,7 +51,7 @@ EXPLICIT_STABILITY = 4.0
 """|h lambda| that an explicit integrator's step stays below on the fastest kept eigenvalue lambda."""
 EXPLICIT = ("DOP853", "RK45")
 MAX_STEPS = 1e7
-"""Integration steps a run may take (about 30 min at the 0.17 ms per step of the paper rotor)."""
+"""Integration steps a run may take (about half an hour of the paper rotor's steps; docs/performance.md)."""
 FORCE_HINT = "pass --force to start anyway"
 UNBALANCE_FRACTION = 0.1
 """Largest total unbalance mass, as a fraction of the rotor's (shaft and disks); the paper's is 0.05 to 0.3 %."""

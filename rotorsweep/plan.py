@@ -118,8 +118,8 @@ def plan_run(case: Case) -> RunPlan:
     times, nominal = nominal_speed(model, law, load, trip, duration)
     top, low = float(nominal.max()), float(nominal.min())
     search = 1.25 * top * (1 + case.verdict.band) + 1.0
-    # on the modes below 5x the search speed (24 at least): within ~3e-6 of the full model's, and
-    # independent of the mesh size (the full first-order eigenproblem costs 14 s at 40 elements)
+    # on the modes below CRITICAL_BASIS_RATIO x the search speed: independent of the mesh size
+    # (docs/performance.md: accuracy and cost against the full eigenproblem)
     basis = modal_basis(model, CRITICAL_BASIS_RATIO * search, min_modes=CRITICAL_BASIS_MODES)
     found = critical_speeds(model, max_speed=search, basis=basis)
     phases = (trip,) if trip is not None and trip < duration else ()
