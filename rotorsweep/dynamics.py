@@ -19,12 +19,15 @@ form ``1/2 q_d' M(q) q_d``, so Lagrange's equations (eq 31) read ``M(q) q_dd = f
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .fem import PHI, THETA, U, V, dof
-from .kernels import KernelOperators, add_unbalances, unbalance_kinetic_energy
 from .model import RotorModel
+
+if TYPE_CHECKING:  # the compiled kernels (numba) load on first use: `rotorsweep response` needs none
+    from .kernels import KernelOperators
 
 
 @dataclass(frozen=True)
@@ -65,6 +68,7 @@ class RotorDynamics:
 
     def kernel_operators(self) -> KernelOperators:
         """The operators ``kernels.equations_of_motion`` takes, by name."""
+        from .kernels import KernelOperators
         p, r = self.polar.size, self.size
         upper = np.triu_indices(r)
         phi_rows = self.fields[p:, :r]
@@ -118,6 +122,8 @@ class RotorDynamics:
         f = -(self.linear @ np.concatenate((q, qd))) - self.fields.T @ np.concatenate((b, a))
         f[-1] = -float(np.dot(jpg * thd, phd))
         if self.unbalance_mass.size:
+            from .kernels import add_unbalances
+
             add_unbalances(m, f, q, qd, *self.unbalance_arguments)
         return m, f
 
@@ -134,6 +140,8 @@ class RotorDynamics:
             stretch = th * th + ph * ph
             potential = potential + (self.axial / 8.0) @ (stretch * stretch)
         if self.unbalance_mass.size:
+            from .kernels import unbalance_kinetic_energy
+
             kinetic = kinetic + unbalance_kinetic_energy(np.ascontiguousarray(q), np.ascontiguousarray(qd),
                                                          *self.unbalance_arguments)
         return kinetic, potential

@@ -28,7 +28,6 @@ from scipy.integrate import solve_ivp
 from .drive import DriveLaw, SpinLoad
 from .dynamics import RotorDynamics
 from .errors import SolverError
-from .kernels import equations_of_motion
 
 HELD = 0
 """Motion of a spin held at rest by the Coulomb load (the others are +1 forward and -1 backward)."""
@@ -59,7 +58,7 @@ class RunupProblem:
         self.breaks = sorted({b for b in (*drive.breaks, self.trip_time) if 0.0 < b < math.inf})
         self.compiled = compiled
         self.speed_index = 2 * dynamics.size + 1  # psi_d in y, and psi_dd in y_d
-        self._operators = dynamics.kernel_operators()
+        self._operators = dynamics.kernel_operators() if compiled else ()  # the reference kernel reads dynamics
 
     @property
     def size(self) -> int:
@@ -162,7 +161,11 @@ class RunupProblem:
 
     @property
     def _kernel(self) -> Callable:
-        return equations_of_motion if self.compiled else self._reference_kernel
+        if not self.compiled:
+            return self._reference_kernel
+        from .kernels import equations_of_motion  # numba loads with the first compiled run
+
+        return equations_of_motion
 
     def rhs(self, motion: int, tripped: bool) -> Callable[[float, np.ndarray], np.ndarray]:
         """``rhs(t, y) = y_d``: rates, accelerations, drive, load and dissipated power (W), drive states.
