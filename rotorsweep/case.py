@@ -292,6 +292,7 @@ class Model(_Frozen):
     """Structural model options."""
 
     order: Annotated[Literal[2, 4], BeforeValidator(_integer_only)] = 4
+    gravity: tuple[Real, Real] | None = _quantity(None, unit="m/s^2")
 
 
 class Run(_Frozen):

@@ -8,11 +8,14 @@ quantities (``psi_dot`` is not small), is
     T = 1/2 eta_d' M0 eta_d + 1/2 J_P psi_d^2 + psi_d sum_k J_p,k g(theta_k) phi_d,k
         + 1/2 sum_k (J_p,k - J_t,k) h(theta_k) phi_d,k^2 + T_unbalance          (eqs 15-16)
     U = 1/2 eta' K eta + [order 4] sum_k EA_k/8 (theta_k^2 + phi_k^2)^2           (eq 21)
+        - W' eta - sum_u m_u g . r_u                                                (gravity)
 
 with ``g = theta, h = 0`` at order 2 and ``g = sin(theta) = theta - theta^3/6``,
 ``h = sin^2(theta) = theta^2`` at order 4, the exact ``omega_3 = psi_d + sin(theta) phi_d`` and
 ``omega_1^2 + omega_2^2 = theta_d^2 + cos^2(theta) phi_d^2`` of eq 1 expanded consistently.
-Each unbalance is a point mass with the exact kinematics of eqs 9-10.  ``T`` is a quadratic
+Each unbalance is a point mass with the exact kinematics of eqs 9-10.  ``W`` is the consistent
+weight of shaft and disks (``model.RotorModel.weight``) and ``r_u`` the exact position of an
+unbalance mass (docs/model.md, sect. 11).  ``T`` is a quadratic
 form ``1/2 q_d' M(q) q_d``, so Lagrange's equations (eq 31) read ``M(q) q_dd = f(q, q_d, t)``.
 """
 
@@ -23,7 +26,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from .fem import PHI, THETA, U, V, dof
-from .kernels import KernelOperators, add_unbalances, unbalance_kinetic_energy
+from .kernels import KernelOperators, add_unbalance_weights, add_unbalances, unbalance_kinetic_energy
 from .model import RotorModel
 
 
@@ -52,6 +55,8 @@ class RotorDynamics:
     unbalance_eccentricity: np.ndarray  # (n_u,) m
     unbalance_angle: np.ndarray  # (n_u,) rad
     order: int
+    weight: np.ndarray  # (r + 1,) Phi' W of shaft and disks (N, N m), zero psi entry; (0,) without gravity
+    gravity: np.ndarray  # (2,) (g_x, g_y) m/s^2, (0,) without gravity
 
     @property
     def size(self) -> int:
@@ -62,6 +67,19 @@ class RotorDynamics:
     def unbalance_arguments(self) -> tuple:
         """``(unbalance_map, mass, eccentricity, angle)`` as the compiled kernels take them."""
         return self.unbalance_map, self.unbalance_mass, self.unbalance_eccentricity, self.unbalance_angle
+
+    def unbalance_positions(self, q: np.ndarray) -> np.ndarray:
+        """``(x, y)`` (m) of each unbalance mass, (n_u, 2, samples) for states in columns (eqs 9-10).
+
+        ``r_u = (u, v, 0) + eps d``, ``d = R_x(phi) R_y(theta) R_z(psi + alpha) e_x`` (``kernels.unbalance_kinematics``).
+        """
+        local = np.einsum("iab,bn->ian", self.unbalance_map, q)
+        u, v, ph, th = local[:, 0], local[:, 1], local[:, 2], local[:, 3]
+        angle = local[:, 4] + self.unbalance_angle[:, None]
+        c, eps = np.cos(angle), self.unbalance_eccentricity[:, None]
+        dx = np.cos(th) * c
+        dy = np.cos(ph) * np.sin(angle) + np.sin(ph) * np.sin(th) * c
+        return np.stack([u + eps * dx, v + eps * dy], axis=1)
 
     def kernel_operators(self) -> KernelOperators:
         """The operators ``kernels.equations_of_motion`` takes, by name."""
@@ -74,7 +92,7 @@ class RotorDynamics:
             polar_minus_transverse=self.polar_minus_transverse, axial=self.axial, mass_constant=self.mass_constant,
             linear=self.linear, damping=self.damping, circulatory=self.circulatory, unbalance_map=self.unbalance_map,
             unbalance_mass=self.unbalance_mass, unbalance_eccentricity=self.unbalance_eccentricity,
-            unbalance_angle=self.unbalance_angle,
+            unbalance_angle=self.unbalance_angle, weight=self.weight, gravity=self.gravity,
         )
 
     @property
@@ -117,6 +135,9 @@ class RotorDynamics:
             b = b - dj * th * phd**2 + s * th
         f = -(self.linear @ np.concatenate((q, qd))) - self.fields.T @ np.concatenate((b, a))
         f[-1] = -float(np.dot(jpg * thd, phd))
+        if self.weight.size:  # gravity
+            f = f + self.weight
+            add_unbalance_weights(f, q, *self.unbalance_arguments, self.gravity)
         if self.unbalance_mass.size:
             add_unbalances(m, f, q, qd, *self.unbalance_arguments)
         return m, f
@@ -133,9 +154,14 @@ class RotorDynamics:
             kinetic = kinetic + 0.5 * (self.polar_minus_transverse @ (h * phd * phd))
             stretch = th * th + ph * ph
             potential = potential + (self.axial / 8.0) @ (stretch * stretch)
+        if self.weight.size:
+            potential = potential - self.weight @ q
         if self.unbalance_mass.size:
             kinetic = kinetic + unbalance_kinetic_energy(np.ascontiguousarray(q), np.ascontiguousarray(qd),
                                                          *self.unbalance_arguments)
+            if self.weight.size:
+                height = np.einsum("i,iak,a->k", self.unbalance_mass, self.unbalance_positions(q), self.gravity)
+                potential = potential - height
         return kinetic, potential
 
     def dissipation_power(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
@@ -169,6 +195,9 @@ def reduce(model: RotorModel, basis: np.ndarray) -> RotorDynamics:
         unbalance_map[i, :4, :r] = basis[[dof(node, c) for c in (U, V, PHI, THETA)], :]
         unbalance_map[i, 4, r] = 1.0
 
+    weight = np.zeros(0)
+    if model.gravity is not None:
+        weight = np.append(basis.T @ model.weight(), 0.0)
     return RotorDynamics(
         basis=basis,
         fields=np.vstack([with_psi(p.theta), with_psi(p.phi)]),
@@ -185,6 +214,8 @@ def reduce(model: RotorModel, basis: np.ndarray) -> RotorDynamics:
         unbalance_eccentricity=u.eccentricity,
         unbalance_angle=u.angle,
         order=model.order,
+        weight=weight,
+        gravity=np.zeros(0) if model.gravity is None else np.asarray(model.gravity, dtype=float),
     )
 
 

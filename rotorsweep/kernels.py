@@ -38,6 +38,8 @@ class KernelOperators(NamedTuple):
     unbalance_mass: np.ndarray  # (n_u,) kg
     unbalance_eccentricity: np.ndarray  # (n_u,) m
     unbalance_angle: np.ndarray  # (n_u,) rad
+    weight: np.ndarray  # (r + 1,) weight of shaft and disks on q (N, N m; zero psi entry), or (0,) without gravity
+    gravity: np.ndarray  # (2,) (g_x, g_y) m/s^2 on the unbalance masses, or (0,) without gravity
 
 
 @njit(cache=True)
@@ -115,6 +117,31 @@ def add_unbalances(m, f, q, qd, unbalance_map, mass, eccentricity, angle):
 
 
 @njit(cache=True)
+def add_unbalance_weights(f, q, unbalance_map, mass, eccentricity, angle, gravity):
+    """``f += m_u (J L)' (g_x, g_y, 0)`` for every unbalance (in place); ``gravity = (g_x, g_y)`` (m/s^2).
+
+    ``J`` is also the gradient of the position ``r_u(q)`` (``unbalance_kinematics``), so this is the
+    generalised force of the weight ``m_u g`` exactly: lateral, tilting, and a spin torque
+    ``m_u g . (eps a3 x d)`` once per revolution.  Kept apart from ``add_unbalances`` so that the
+    arithmetic without gravity is untouched.
+    """
+    n = q.size
+    local = np.empty(5)
+    for i in range(mass.size):
+        lmap = unbalance_map[i]
+        for a in range(5):
+            s = 0.0
+            for b in range(n):
+                s += lmap[a, b] * q[b]
+            local[a] = s
+        jac, _ = unbalance_kinematics(local[2], local[3], local[4] + angle[i], 0.0, 0.0, 0.0, eccentricity[i])
+        for a in range(5):
+            load = mass[i] * (jac[0, a] * gravity[0] + jac[1, a] * gravity[1])
+            for b in range(n):
+                f[b] += lmap[a, b] * load
+
+
+@njit(cache=True)
 def unbalance_kinetic_energy(q, qd, unbalance_map, mass, eccentricity, angle):
     """``1/2 sum_u m_u |J q_d|^2`` (J) for states in columns ``(n, samples)``."""
     out = np.zeros(q.shape[1])
@@ -170,7 +197,7 @@ def solve_spd(a, b, n):
 def equations_of_motion(
     y, drive_torque, prescribed_acceleration, load, order,
     fields, polar, inertia_outer, polar_minus_transverse, axial, mass_constant, linear, damping, circulatory,
-    unbalance_map, unbalance_mass, unbalance_eccentricity, unbalance_angle,
+    unbalance_map, unbalance_mass, unbalance_eccentricity, unbalance_angle, weight, gravity,
 ):
     """First-order right-hand side ``y_d`` of the run-up (same sums as ``RotorDynamics.mass_and_forces``).
 
@@ -235,6 +262,10 @@ def equations_of_motion(
             acc += linear[i, j] * y[j]
         f[i] -= acc
     f[r] = spin
+    if weight.size:  # gravity: the weight of shaft and disks, and of the unbalance masses
+        for i in range(r):
+            f[i] += weight[i]
+        add_unbalance_weights(f, q, unbalance_map, unbalance_mass, unbalance_eccentricity, unbalance_angle, gravity)
     if unbalance_mass.size:
         add_unbalances(m, f, q, qd, unbalance_map, unbalance_mass, unbalance_eccentricity, unbalance_angle)
 

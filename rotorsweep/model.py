@@ -89,6 +89,7 @@ class RotorModel:
     spin_coupling: np.ndarray
     order: int
     drive_inertia: float = 0.0  # kg m^2: motor rotor and coupling, rigidly coupled to the spin
+    gravity: tuple[float, float] | None = None  # (g_x, g_y) m/s^2, or None: no weight
 
     @property
     def n_dofs(self) -> int:
@@ -109,6 +110,19 @@ class RotorModel:
     def spin_inertia(self) -> float:
         """Everything the drive turns: ``polar_inertia`` plus the drive's own inertia (kg m^2)."""
         return self.polar_inertia + self.drive_inertia
+
+    def weight(self) -> np.ndarray:
+        """Consistent weight of shaft and disks (N on u, v; N m on phi, theta), zero without gravity.
+
+        ``W = sum_k m_k (g_x N_u,k + g_y N_v,k)'``: the point sums are the integrals ``int rho A g N dz``
+        of the Hermite shape functions (exact: 5 Gauss points) plus ``m_disk g`` at the disk nodes, which
+        is ``M0`` applied to the rigid translation ``g`` (docs/model.md, sect. 11).  The unbalance
+        masses' weight acts through their exact kinematics (``kernels.add_unbalances``).
+        """
+        if self.gravity is None:
+            return np.zeros(self.n_dofs)
+        gx, gy = self.gravity
+        return self.points.u.T @ (gx * self.points.mass) + self.points.v.T @ (gy * self.points.mass)
 
     def linear_mass(self) -> np.ndarray:
         """Mass matrix of the linear model: shaft and disks plus the unbalance masses as point masses."""
@@ -208,4 +222,5 @@ def build_model(case: Case) -> RotorModel:
         spin_coupling=_gram(p.phi, p.polar, p.theta),
         order=case.model.order,
         drive_inertia=case.drive.inertia,
+        gravity=case.model.gravity,
     )
