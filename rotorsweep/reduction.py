@@ -16,6 +16,8 @@ correction must match the full model within a tolerance of the largest amplitude
 speeds across the run's range, or more modes are kept.  The kept modes alone must also hold the
 static unbalance deflection within that tolerance: a sudden change of the unbalance force (a start
 at speed, a release from rest) excites the modes dynamically, and only the kept ones can answer.
+Under gravity the static sag is added to the kept modes as one more (mass-orthonormal) shape, so
+the reduced rotor holds the full model's equilibrium exactly (``with_static``).
 """
 
 from __future__ import annotations
@@ -133,6 +135,24 @@ def check_speeds(low: float, high: float) -> np.ndarray:
     return 0.5 * (s[picks] + s[picks + 1])
 
 
+def with_static(basis: np.ndarray, static: np.ndarray | None, mass: np.ndarray) -> np.ndarray:
+    """``basis`` (mass-orthonormal columns) with the shape ``static`` appended, orthonormalised against it in ``mass``.
+
+    Galerkin on a basis that spans the full model's static equilibrium has that equilibrium as its own.
+    ``basis`` unchanged if ``static`` is None or already in its span (to rounding).
+    """
+    if static is None or not np.any(static):
+        return basis
+    norm = np.sqrt(static @ mass @ static)
+    rest = static / norm
+    for _ in range(2):  # twice is enough (Gram-Schmidt, reorthogonalised)
+        rest = rest - basis @ (basis.T @ (mass @ rest))
+    length = np.sqrt(rest @ mass @ rest)
+    if length <= 1e-10:
+        return basis
+    return np.column_stack([basis, rest / length])
+
+
 @dataclass(frozen=True)
 class ReducedBasis:
     """The kept modes (n_dofs, r), the dropped modes' correction and the completeness reached (1)."""
@@ -150,9 +170,11 @@ def static_error(model: RotorModel, basis: np.ndarray, full: np.ndarray) -> floa
 
 
 def complete_basis(
-    model: RotorModel, cutoff: float, low: float, high: float, tolerance: float, min_modes: int = 2
+    model: RotorModel, cutoff: float, low: float, high: float, tolerance: float, min_modes: int = 2,
+    static: np.ndarray | None = None,
 ) -> ReducedBasis:
-    """The modes below ``cutoff`` (at least ``min_modes``), and as many more as completeness needs.
+    """The modes below ``cutoff`` (at least ``min_modes``), and as many more as completeness needs,
+    plus the shape ``static`` (the sag under gravity; ``with_static``) if given.
 
     Completeness: ``completeness_error`` at ``check_speeds`` over the run's range ``[low, high]``
     (rad/s) and ``static_error`` at most ``tolerance``.  Modes are added a whole pair at a time.
@@ -166,11 +188,12 @@ def complete_basis(
     checks = check_speeds(low, high)
     full_table, full_checks = unit_response(model, table_speeds(low, high)), unit_response(model, checks)
     full_static = unit_response(model, [0.0])[0] if held else None
+    mass = model.linear_mass()
     while True:
-        basis = vectors[:, :count]
+        basis = with_static(vectors[:, :count], static, mass)
         residual = residual_response(model, basis, low, high, full_table)
         error = float(completeness_error(model, basis, residual, checks, full_checks).max())
-        static = static_error(model, basis, full_static) if held else 0.0
-        if max(error, static) <= tolerance or count == frequencies.size:
+        static_miss = static_error(model, basis, full_static) if held else 0.0
+        if max(error, static_miss) <= tolerance or count == frequencies.size:
             return ReducedBasis(basis, residual, error)
         count = whole_pairs(frequencies, count + 1)

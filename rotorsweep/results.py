@@ -86,6 +86,23 @@ class RunWriter:
         dataset(g, "backward", backward, "rad/s")
         g.attrs["description"] = "critical speeds of the linear (order 2) model, as `rotorsweep modes` computes them"
 
+    def write_static(self, gravity: tuple[float, float], sag: np.ndarray, bearing_force: np.ndarray) -> None:
+        """The static equilibrium under ``gravity`` (m/s^2): the sag ``(n_nodes, 4)`` as ``(u, v, phi, theta)``
+        (m, rad) and the static bearing forces on the shaft ``(2, n_bearings)`` (N)."""
+        g = self.f.create_group("static")
+        for axis, name in enumerate(RESPONSE_UNITS):
+            dataset(g, name, sag[:, axis], RESPONSE_UNITS[name])
+            g[name].dims[0].attach_scale(self.f["node"])
+        for axis, name in enumerate(BEARING_UNITS):
+            dataset(g, f"bearing_{name}", bearing_force[axis], BEARING_UNITS[name])
+            g[f"bearing_{name}"].dims[0].attach_scale(self.f["bearing_number"])
+        g.attrs["gravity"] = np.asarray(gravity, dtype=float)
+        g.attrs["units"] = "gravity: m/s^2"
+        g.attrs["description"] = (
+            "static equilibrium under gravity (the run starts from it); response/* hold the total deflection, "
+            "the verdict's peaks the vibration about this sag"
+        )
+
     def write_verdict(self, verdict: Verdict, thresholds: dict[str, float]) -> None:
         g = self.f.create_group("verdict")
         dataset(g, "passage", np.arange(1, verdict.index.size + 1, dtype=np.int32), "1", ("passage",))

@@ -29,8 +29,9 @@ from .fem import DOFS_PER_NODE, PHI, THETA, U, V
 from .h5io import atomic_h5, string_attr
 from .modal import CriticalSpeeds, critical_speeds, modes_below
 from .model import Bearings, RotorModel, build_model
-from .reduction import ResidualResponse, complete_basis, modal_basis
+from .reduction import ResidualResponse, complete_basis, modal_basis, with_static
 from .results import RunWriter
+from .statics import linearised, static_equilibrium, static_sag
 from .transient import Chunk, RunupProblem, integrate
 from .verdict import Passage, PassageTracker, Verdict, judge, passages_within_reach
 
@@ -45,8 +46,9 @@ Progress = Callable[[float, float, int], None]  # (simulated time s, spin speed 
 class Formulation:
     """How the run is integrated: ``method`` (modal | full), ``integrator`` and the kept modes.
 
-    ``residual`` adds the dropped modes' share to the response (None for the full model), and
-    ``completeness`` is the largest relative error of the corrected steady response (1).
+    ``residual`` adds the dropped modes' share to the response (None for the full model),
+    ``completeness`` is the largest relative error of the corrected steady response (1), and
+    ``rest`` the static equilibrium under gravity on the integrated coordinates (None without).
     """
 
     method: str
@@ -55,31 +57,42 @@ class Formulation:
     dynamics: RotorDynamics
     residual: ResidualResponse | None = None
     completeness: float = 0.0
+    rest: np.ndarray | None = None
 
 
 def choose_formulation(
-    case: Case, model: RotorModel, speed_range: tuple[float, float], campbell_basis: np.ndarray | None = None
+    case: Case, model: RotorModel, speed_range: tuple[float, float], campbell_basis: np.ndarray | None = None,
+    sag: np.ndarray | None = None,
 ) -> Formulation:
     """Resolve ``run.method`` and ``run.integrator`` (``auto``) for this case; see the module docstring.
 
     ``speed_range`` (rad/s) is the lowest and highest nominal spin speed of the run.  The modal
     cutoff also counts the modes below it at the top speed (on ``campbell_basis`` if given), so a
-    backward whirl that gyroscopic coupling brings below the cutoff is kept.
+    backward whirl that gyroscopic coupling brings below the cutoff is kept.  Under gravity ``sag``
+    is the full model's static deflection: the modes and the residual are those of the model
+    linearised about it, the sag joins the kept modes, and the run starts from the equilibrium.
     """
     method = "modal" if case.run.method == "auto" else case.run.method
     integrator = case.run.integrator
     if integrator == "auto":
         integrator = "DOP853" if method == "modal" else "Radau"
+    held = sag is not None and bool(np.any(sag))
     if method != "modal":
-        return Formulation(method, integrator, None, reduce(model, modal_basis(model, None)))
+        full = reduce(model, modal_basis(model, None))
+        return Formulation(method, integrator, None, full, rest=static_equilibrium(full, start=sag) if held else None)
+    linear = linearised(model, sag) if held else model
     low, top = speed_range
     cutoff = case.run.cutoff_ratio * max(top, 1.0)
-    spinning = modes_below(model, cutoff, top, campbell_basis)
+    spinning = modes_below(linear, cutoff, top, campbell_basis)
     reduced = complete_basis(
-        model, cutoff, min(low, 0.0), RESIDUAL_RANGE * top + 1.0, case.run.completeness_tolerance,
-        min_modes=max(2, spinning),
+        linear, cutoff, min(low, 0.0), RESIDUAL_RANGE * top + 1.0, case.run.completeness_tolerance,
+        min_modes=max(2, spinning), static=sag if held else None,
     )
-    return Formulation(method, integrator, cutoff, reduce(model, reduced.basis), reduced.residual, reduced.completeness)
+    dyn = reduce(model, reduced.basis)
+    rest = None
+    if held:  # the basis is mass-orthonormal and spans the sag: its coordinates start Newton
+        rest = static_equilibrium(dyn, start=reduced.basis.T @ (linear.linear_mass() @ sag))
+    return Formulation(method, integrator, cutoff, dyn, reduced.residual, reduced.completeness, rest)
 
 
 @dataclass
@@ -152,6 +165,29 @@ class Sampler:
         }
 
 
+class StaticOffset:
+    """The vibration about the static equilibrium, which the verdict judges (docs/model.md, sect. 11).
+
+    Under gravity ``sag`` (n_nodes, 4) is ``(u, v, phi, theta)`` at rest (m, rad), and ``bearing_force``
+    (2, n_bearings) the bearings' static forces on the shaft (N); without (``sag`` None) nothing is removed.
+    """
+
+    def __init__(self, sag: np.ndarray | None, bearings: Bearings):
+        self.held = sag is not None
+        if self.held:
+            self.sag = sag.reshape(-1, DOFS_PER_NODE)
+            self.bearing_force = bearings.forces(sag[:, None], np.zeros((sag.size, 1)))[:, 0, :]
+
+    def radial(self, values: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+        """Radial amplitude (samples, nodes) (m) and bearing load (samples, bearings) (N) about the equilibrium."""
+        u, v = values["response/u"], values["response/v"]
+        fx, fy = values["bearing/force_x"], values["bearing/force_y"]
+        if self.held:
+            u, v = u - self.sag[:, U], v - self.sag[:, V]
+            fx, fy = fx - self.bearing_force[0], fy - self.bearing_force[1]
+        return np.hypot(u, v), np.hypot(fx, fy)
+
+
 def nominal_speed(model: RotorModel, law: DriveLaw, load: SpinLoad, trip_time: float | None,
                   duration: float, compiled: bool = True) -> tuple[np.ndarray, np.ndarray]:
     """Times (s) and spin speeds (rad/s) of the rigid rotor (no vibration) under the same drive and load.
@@ -169,7 +205,8 @@ class RunPlan:
     """What a run-up needs before its file exists: the steps of :func:`plan_run`, in order.
 
     ``times`` (s) and ``nominal`` (rad/s): the rigid rotor's speed; ``criticals``: the linear model's
-    critical speeds up to beyond the run's reach; ``passages``: those the verdict judges.
+    critical speeds up to beyond the run's reach (about the static sag under gravity); ``passages``:
+    those the verdict judges; ``sag``: the static deflection under gravity (n_dofs,), None without.
     """
 
     model: RotorModel
@@ -180,11 +217,14 @@ class RunPlan:
     criticals: CriticalSpeeds
     passages: list[Passage]
     formulation: Formulation
+    sag: np.ndarray | None = None
 
 
 def plan_run(case: Case) -> RunPlan:
     """Model, drive and load, nominal speed, critical speeds and passages, formulation."""
     model = build_model(case)
+    sag = None if model.gravity is None else static_sag(model)
+    linear = model if sag is None else linearised(model, sag)
     law = drive_from_case(case, model.spin_inertia)
     load = load_from_case(case)
     duration, trip = case.run.duration, case.drive.trip_time
@@ -193,12 +233,12 @@ def plan_run(case: Case) -> RunPlan:
     search = 1.25 * top * (1 + case.verdict.band) + 1.0
     # on the modes below 5x the search speed (24 at least): within ~3e-6 of the full model's, and
     # independent of the mesh size (the full first-order eigenproblem costs 14 s at 40 elements)
-    basis = modal_basis(model, CRITICAL_BASIS_RATIO * search, min_modes=CRITICAL_BASIS_MODES)
-    found = critical_speeds(model, max_speed=search, basis=basis)
+    basis = modal_basis(linear, CRITICAL_BASIS_RATIO * search, min_modes=CRITICAL_BASIS_MODES)
+    found = critical_speeds(linear, max_speed=search, basis=basis)
     phases = (trip,) if trip is not None and trip < duration else ()
     passages = passages_within_reach(found.forward, times, nominal, phases)
-    formulation = choose_formulation(case, model, (low, top), basis)
-    return RunPlan(model, law, load, times, nominal, found, passages, formulation)
+    formulation = choose_formulation(case, model, (low, top), basis, sag)
+    return RunPlan(model, law, load, times, nominal, found, passages, formulation, sag)
 
 
 def run_case(case: Case, output: str | Path, progress: Progress | None = None, plan: RunPlan | None = None) -> RunSummary:
@@ -213,12 +253,13 @@ def run_case(case: Case, output: str | Path, progress: Progress | None = None, p
     model, law, load, formulation, found = plan.model, plan.law, plan.load, plan.formulation, plan.criticals
     duration, trip, top = case.run.duration, case.drive.trip_time, float(plan.nominal.max())
     dyn = formulation.dynamics
-    problem = RunupProblem(dyn, law, load, trip)
+    problem = RunupProblem(dyn, law, load, trip, rest=formulation.rest)
     problem.warm_up()
     basis_scale = float(np.max(np.abs(dyn.basis)))
     atol = problem.absolute_tolerance(case.run.atol, basis_scale, formulation.cutoff or top or 1.0)
     tracker = PassageTracker(found.forward, plan.passages, case.verdict.band)
     sampler = Sampler(problem, formulation.residual, model.bearings)
+    vibration = StaticOffset(plan.sag, model.bearings)
     chunk_samples = max(1, int(round(case.run.chunk * case.run.output_rate)))
 
     outcome, message, interrupted = "running", "", False
@@ -236,15 +277,15 @@ def run_case(case: Case, output: str | Path, progress: Progress | None = None, p
         f.attrs["units"] = "modal_cutoff: rad/s; completeness: 1; wall_time: s"
         writer = RunWriter(f, model.mesh.z, chunk_samples, model.bearings.node.size, controlled=law.states > 0)
         writer.write_criticals(found.forward, found.backward)
+        if plan.sag is not None:
+            writer.write_static(model.gravity, vibration.sag, vibration.bearing_force)
         try:
             for chunk in integrate(
                 problem, duration, case.run.output_rate, case.run.chunk, case.run.rtol, atol, formulation.integrator
             ):
                 values = sampler(chunk)
                 writer.append(chunk.t, values)
-                radial = np.hypot(values["response/u"], values["response/v"])
-                tracker.update(chunk.t, values["spin/speed"], radial,
-                               np.hypot(values["bearing/force_x"], values["bearing/force_y"]))
+                tracker.update(chunk.t, values["spin/speed"], *vibration.radial(values))
                 held_since = chunk.held_since
                 for key in stats:
                     stats[key] += getattr(chunk, key)

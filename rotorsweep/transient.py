@@ -51,8 +51,11 @@ class RunupProblem:
         load: SpinLoad = SpinLoad(),
         trip_time: float | None = None,
         compiled: bool = True,
+        rest: np.ndarray | None = None,
     ):
+        """``rest``: the lateral coordinates (r,) the run starts from (the static equilibrium under gravity)."""
         self.dynamics = dynamics
+        self.rest = np.zeros(dynamics.size) if rest is None else np.asarray(rest, dtype=float)
         self.drive = drive
         self.load = load
         self.trip_time = math.inf if trip_time is None else float(trip_time)
@@ -71,7 +74,9 @@ class RunupProblem:
         return y[:n], y[n : 2 * n], y[2 * n : 2 * n + 3]
 
     def initial_state(self) -> np.ndarray:
+        """At rest in ``rest`` (lateral) and at ``psi = 0``, spinning at the drive's initial speed."""
         y = np.zeros(self.size)
+        y[: self.dynamics.size] = self.rest
         y[self.speed_index] = self.drive.initial_speed
         return y
 
