@@ -228,13 +228,15 @@ def modes(
     from rotorsweep.modal import modal_analysis, summary
     from rotorsweep.model import build_model
     from rotorsweep.modes_io import modes_table, write_modes
+    from rotorsweep.statics import about_equilibrium
 
     loaded = load(case, overrides)
     check_output_file(output, [case])
     guards.check_modes(loaded, output, force)
     settings = loaded.modes
     try:
-        result = modal_analysis(build_model(loaded), settings.max_speed, settings.speeds, settings.count)
+        result = modal_analysis(about_equilibrium(build_model(loaded)), settings.max_speed, settings.speeds,
+                                settings.count)
     except ValueError as exc:
         raise CaseError(f"modes: {exc}") from None
     write_modes(output, loaded, result)

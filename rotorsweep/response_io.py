@@ -44,6 +44,7 @@ from .model import RotorModel, build_model
 from .readers import open_result
 from .reduction import modal_basis
 from .runup import CRITICAL_BASIS_MODES, CRITICAL_BASIS_RATIO, nominal_speed
+from .statics import about_equilibrium
 from .verdict import passages_within_reach
 from .response import (
     NonlinearResonance,
@@ -136,8 +137,11 @@ def _drive_law(case: Case, spin_inertia: float):
 
 
 def compute_response(case: Case) -> ResponseResult:
-    """The linear steady response of the case, its figures per critical speed and its run-up prediction."""
-    model = build_model(case)
+    """The linear steady response of the case, its figures per critical speed and its run-up prediction.
+
+    Under gravity the linear model is the one linearised about the static sag (``statics.about_equilibrium``).
+    """
+    model = about_equilibrium(build_model(case))
     base = base_speeds(case)
     top = float(base.max())
     basis = modal_basis(model, CRITICAL_BASIS_RATIO * top, min_modes=CRITICAL_BASIS_MODES)
@@ -199,6 +203,10 @@ def nonlinear_response(case: Case, model: RotorModel, criticals: np.ndarray, top
 
     if case.model.order != 4:
         return NonlinearResult("model.order = 2: the response is linear; no nonlinear branches", [], None)
+    if case.model.gravity is not None:
+        return NonlinearResult(
+            "model.gravity: the whirl about the sag is not circular, only the linear response about it is given", [], None
+        )
     if not isotropic_bearings(model.bearings):
         return NonlinearResult(
             "anisotropic bearings: the steady whirl is not circular, only the linear response is given", [], None
