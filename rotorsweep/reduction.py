@@ -179,7 +179,8 @@ def complete_basis(
     Completeness: ``completeness_error`` at ``check_speeds`` over the run's range ``[low, high]``
     (rad/s) and ``static_error`` at most ``tolerance``.  Modes are added a whole pair at a time.
     A rotor free to move as a rigid body (no bearing stiffness) has no static deflection: its
-    table starts just above rest and the static check is skipped.
+    table starts just above rest and the static check is skipped.  Without unbalance there is no
+    response to complete: the modes below ``cutoff`` are kept.
     """
     frequencies, vectors = undamped_modes(model)
     count = whole_pairs(frequencies, max(min_modes, int(np.sum(frequencies <= cutoff))))
@@ -192,6 +193,8 @@ def complete_basis(
     while True:
         basis = with_static(vectors[:, :count], static, mass)
         residual = residual_response(model, basis, low, high, full_table)
+        if not model.unbalances.mass.size:
+            return ReducedBasis(basis, residual, 0.0)
         error = float(completeness_error(model, basis, residual, checks, full_checks).max())
         static_miss = static_error(model, basis, full_static) if held else 0.0
         if max(error, static_miss) <= tolerance or count == frequencies.size:
