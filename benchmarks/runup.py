@@ -48,11 +48,14 @@ CONFIGS = [
     ("40 elements", ["shaft.elements=40"], None),
     ("10 s", ["run.duration=10"], None),
     ("60 s", ["run.duration=60"], None),
+    ("ref gravity", REFERENCE + ["model.gravity=[0.0, -9.81]"], None),
+    ("gravity", ["model.gravity=[0.0, -9.81]"], "ref gravity"),
+    ("gravity, order 2", ["model.gravity=[0.0, -9.81]", "model.order=2"], None),
     ("held at rest", ["drive.torque=0.05", "drive.load_torque=0.1", "run.duration=0.5"], None),
     ("run-down, stop", ["drive.torque=0.0", "drive.initial_speed=50.0", "drive.load_torque=0.1", "run.duration=1.2"],
      None),
 ]
-QUICK = {"3 g (paper)", "3 g, order 2", "6 g", "20 g", "held at rest", "run-down, stop"}
+QUICK = {"3 g (paper)", "3 g, order 2", "6 g", "20 g", "gravity", "gravity, order 2", "held at rest", "run-down, stop"}
 
 
 def one(overrides: list[str]) -> dict:

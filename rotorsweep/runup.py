@@ -279,6 +279,9 @@ def run_case(case: Case, output: str | Path, progress: Progress | None = None, p
         writer.write_criticals(found.forward, found.backward)
         if plan.sag is not None:
             writer.write_static(model.gravity, vibration.sag, vibration.bearing_force)
+            f["critical_speeds"].attrs["description"] = (
+                "critical speeds of the model linearised about the static sag, as `rotorsweep modes` computes them"
+            )
         try:
             for chunk in integrate(
                 problem, duration, case.run.output_rate, case.run.chunk, case.run.rtol, atol, formulation.integrator
