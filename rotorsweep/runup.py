@@ -29,7 +29,7 @@ from .fem import DOFS_PER_NODE, PHI, THETA, U, V
 from .h5io import atomic_h5, string_attr
 from .modal import CriticalSpeeds, critical_speeds, modes_below
 from .model import Bearings, RotorModel, build_model
-from .reduction import ResidualResponse, complete_basis, modal_basis, with_static
+from .reduction import ResidualResponse, complete_basis, modal_basis
 from .results import RunWriter
 from .statics import linearised, static_equilibrium, static_sag
 from .transient import Chunk, RunupProblem, integrate

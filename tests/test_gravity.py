@@ -20,12 +20,12 @@ from rotorsweep.case import case_from_dict
 from rotorsweep.drive import ConstantTorque, PrescribedSpeed, SpinLoad
 from rotorsweep.dynamics import reduce
 from rotorsweep.errors import CaseError
-from rotorsweep.fem import DOFS_PER_NODE, PHI, THETA, U, V, dof
+from rotorsweep.fem import DOFS_PER_NODE, PHI, U, V, dof
 from rotorsweep.modal import modal_analysis
 from rotorsweep.model import build_model
 from rotorsweep.reduction import modal_basis
 from rotorsweep.runup import choose_formulation, run_case
-from rotorsweep.statics import about_equilibrium, static_equilibrium, static_sag, stretching_tangent
+from rotorsweep.statics import about_equilibrium, static_sag, stretching_tangent
 from rotorsweep.transient import HELD, RunupProblem, integrate
 
 from conftest import flexible_rotor
@@ -132,6 +132,7 @@ def test_weight_forces_are_lagranges_equations_of_the_potential(order, basis):
         m, f = dyn.mass_and_forces(q, qd)
         m_fd, f_fd = lagrange_by_finite_differences(dyn, q, qd)
         np.testing.assert_allclose(f, f_fd, rtol=0, atol=1e-8 * np.abs(f_fd).max())
+        np.testing.assert_allclose(m, m_fd, rtol=0, atol=1e-10 * np.abs(m).max())
     mutated = dataclasses.replace(weight_only, weight=1.01 * weight_only.weight)
     _, f_fd = lagrange_by_finite_differences(weight_only, q, rest)
     bad = np.abs(mutated.mass_and_forces(q, rest)[1] - f_fd).max()
