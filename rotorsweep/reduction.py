@@ -16,8 +16,9 @@ correction must match the full model within a tolerance of the largest amplitude
 speeds across the run's range, or more modes are kept.  The kept modes alone must also hold the
 static unbalance deflection within that tolerance: a sudden change of the unbalance force (a start
 at speed, a release from rest) excites the modes dynamically, and only the kept ones can answer.
-Under gravity the static sag is added to the kept modes as one more (mass-orthonormal) shape, so
-the reduced rotor holds the full model's equilibrium exactly (``with_static``).
+Under gravity the kept modes must likewise hold the static sag (``sag_error``): the run starts from
+the reduced rotor's own equilibrium, and the little the kept modes miss of the sag is added back
+as a constant (``runup.Formulation.static_residual``).
 """
 
 from __future__ import annotations
@@ -27,6 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
+from .fem import DOFS_PER_NODE, U, V
 from .harmonic import translation_axes, unit_response
 from .model import RotorModel
 
@@ -135,24 +137,6 @@ def check_speeds(low: float, high: float) -> np.ndarray:
     return 0.5 * (s[picks] + s[picks + 1])
 
 
-def with_static(basis: np.ndarray, static: np.ndarray | None, mass: np.ndarray) -> np.ndarray:
-    """``basis`` (mass-orthonormal columns) with the shape ``static`` appended, orthonormalised against it in ``mass``.
-
-    Galerkin on a basis that spans the full model's static equilibrium has that equilibrium as its own.
-    ``basis`` unchanged if ``static`` is None or already in its span (to rounding).
-    """
-    if static is None or not np.any(static):
-        return basis
-    norm = np.sqrt(static @ mass @ static)
-    rest = static / norm
-    for _ in range(2):  # twice is enough (Gram-Schmidt, reorthogonalised)
-        rest = rest - basis @ (basis.T @ (mass @ rest))
-    length = np.sqrt(rest @ mass @ rest)
-    if length <= 1e-10:
-        return basis
-    return np.column_stack([basis, rest / length])
-
-
 @dataclass(frozen=True)
 class ReducedBasis:
     """The kept modes (n_dofs, r), the dropped modes' correction and the completeness reached (1)."""
@@ -169,18 +153,27 @@ def static_error(model: RotorModel, basis: np.ndarray, full: np.ndarray) -> floa
     return float(translation_axes(kept - full).max() / translation_axes(full).max())
 
 
+def sag_error(model: RotorModel, basis: np.ndarray, sag: np.ndarray) -> float:
+    """Largest translation error over the nodes of the static deflection ``sag`` (n_dofs,) held by ``basis``
+    alone (its Galerkin solution under the load ``K sag``), relative to the largest translation of ``sag``."""
+    k = model.stiffness
+    kept = basis @ np.linalg.solve(basis.T @ k @ basis, basis.T @ (k @ sag))
+    translation = lambda x: np.hypot(x[U::DOFS_PER_NODE], x[V::DOFS_PER_NODE])  # noqa: E731
+    return float(translation(kept - sag).max() / translation(sag).max())
+
+
 def complete_basis(
     model: RotorModel, cutoff: float, low: float, high: float, tolerance: float, min_modes: int = 2,
-    static: np.ndarray | None = None,
+    sag: np.ndarray | None = None,
 ) -> ReducedBasis:
-    """The modes below ``cutoff`` (at least ``min_modes``), and as many more as completeness needs,
-    plus the shape ``static`` (the sag under gravity; ``with_static``) if given.
+    """The modes below ``cutoff`` (at least ``min_modes``), and as many more as completeness needs.
 
     Completeness: ``completeness_error`` at ``check_speeds`` over the run's range ``[low, high]``
-    (rad/s) and ``static_error`` at most ``tolerance``.  Modes are added a whole pair at a time.
+    (rad/s), ``static_error`` and, under gravity, ``sag_error`` of the static deflection ``sag``
+    at most ``tolerance``.  Modes are added a whole pair at a time.
     A rotor free to move as a rigid body (no bearing stiffness) has no static deflection: its
     table starts just above rest and the static check is skipped.  Without unbalance there is no
-    response to complete: the modes below ``cutoff`` are kept.
+    unbalance response to complete.
     """
     frequencies, vectors = undamped_modes(model)
     count = whole_pairs(frequencies, max(min_modes, int(np.sum(frequencies <= cutoff))))
@@ -189,14 +182,16 @@ def complete_basis(
     checks = check_speeds(low, high)
     full_table, full_checks = unit_response(model, table_speeds(low, high)), unit_response(model, checks)
     full_static = unit_response(model, [0.0])[0] if held else None
-    mass = model.linear_mass()
+    unbalanced = model.unbalances.mass.size > 0
     while True:
-        basis = with_static(vectors[:, :count], static, mass)
+        basis = vectors[:, :count]
         residual = residual_response(model, basis, low, high, full_table)
-        if not model.unbalances.mass.size:
-            return ReducedBasis(basis, residual, 0.0)
-        error = float(completeness_error(model, basis, residual, checks, full_checks).max())
-        static_miss = static_error(model, basis, full_static) if held else 0.0
+        error = static_miss = 0.0
+        if unbalanced:
+            error = float(completeness_error(model, basis, residual, checks, full_checks).max())
+            static_miss = static_error(model, basis, full_static) if held else 0.0
+        if sag is not None:
+            static_miss = max(static_miss, sag_error(model, basis, sag))
         if max(error, static_miss) <= tolerance or count == frequencies.size:
             return ReducedBasis(basis, residual, error)
         count = whole_pairs(frequencies, count + 1)

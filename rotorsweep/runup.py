@@ -47,8 +47,10 @@ class Formulation:
     """How the run is integrated: ``method`` (modal | full), ``integrator`` and the kept modes.
 
     ``residual`` adds the dropped modes' share to the response (None for the full model),
-    ``completeness`` is the largest relative error of the corrected steady response (1), and
-    ``rest`` the static equilibrium under gravity on the integrated coordinates (None without).
+    ``completeness`` is the largest relative error of the corrected steady response (1).  Under
+    gravity ``rest`` is the static equilibrium on the integrated coordinates, where the run starts,
+    and ``static_residual`` (n_dofs,) the full model's sag minus the kept modes' (m, rad), added to
+    every reported response like the dropped modes' share of the unbalance response (None without).
     """
 
     method: str
@@ -58,6 +60,7 @@ class Formulation:
     residual: ResidualResponse | None = None
     completeness: float = 0.0
     rest: np.ndarray | None = None
+    static_residual: np.ndarray | None = None
 
 
 def choose_formulation(
@@ -70,7 +73,7 @@ def choose_formulation(
     cutoff also counts the modes below it at the top speed (on ``campbell_basis`` if given), so a
     backward whirl that gyroscopic coupling brings below the cutoff is kept.  Under gravity ``sag``
     is the full model's static deflection: the modes and the residual are those of the model
-    linearised about it, the sag joins the kept modes, and the run starts from the equilibrium.
+    linearised about it, the kept modes must hold it too, and the run starts from the equilibrium.
     """
     method = "modal" if case.run.method == "auto" else case.run.method
     integrator = case.run.integrator
@@ -86,13 +89,14 @@ def choose_formulation(
     spinning = modes_below(linear, cutoff, top, campbell_basis)
     reduced = complete_basis(
         linear, cutoff, min(low, 0.0), RESIDUAL_RANGE * top + 1.0, case.run.completeness_tolerance,
-        min_modes=max(2, spinning), static=sag if held else None,
+        min_modes=max(2, spinning), sag=sag if held else None,
     )
     dyn = reduce(model, reduced.basis)
-    rest = None
-    if held:  # the basis is mass-orthonormal and spans the sag: its coordinates start Newton
-        rest = static_equilibrium(dyn, start=reduced.basis.T @ (linear.linear_mass() @ sag))
-    return Formulation(method, integrator, cutoff, dyn, reduced.residual, reduced.completeness, rest)
+    if not held:
+        return Formulation(method, integrator, cutoff, dyn, reduced.residual, reduced.completeness)
+    rest = static_equilibrium(dyn, start=reduced.basis.T @ (linear.linear_mass() @ sag))  # mass-normalised modes
+    return Formulation(method, integrator, cutoff, dyn, reduced.residual, reduced.completeness, rest,
+                       sag - dyn.lateral(rest))
 
 
 @dataclass
@@ -120,11 +124,14 @@ class Sampler:
     """Per-sample series (SI) of each chunk, keyed like the result file's datasets.
 
     The response is the integrated modes plus the dropped modes' correction, which needs the spin
-    acceleration: the speed's central difference over the samples, carried across chunks.
+    acceleration: the speed's central difference over the samples, carried across chunks, plus
+    under gravity the dropped modes' share of the sag, ``static_residual`` (n_dofs,).
     """
 
-    def __init__(self, problem: RunupProblem, residual: ResidualResponse | None, bearings: Bearings):
+    def __init__(self, problem: RunupProblem, residual: ResidualResponse | None, bearings: Bearings,
+                 static_residual: np.ndarray | None = None):
         self.problem, self.residual, self.bearings = problem, residual, bearings
+        self.static_residual = static_residual
         self._previous: tuple[float, float] | None = None
 
     def spin_acceleration(self, t: np.ndarray, speed: np.ndarray) -> np.ndarray:
@@ -146,6 +153,8 @@ class Sampler:
             psidd = self.spin_acceleration(chunk.t, qd[-1])
             dx, dxd = self.residual.correction(q[-1], qd[-1], psidd)
             x, xd = x + dx, xd + dxd
+        if self.static_residual is not None:
+            x = x + self.static_residual[:, None]
         kinetic, potential = dyn.energies(q, qd)
         force = self.bearings.forces(x, xd)
         return self.problem.sample_torques(chunk.t, chunk.y, chunk.motion) | {
@@ -258,7 +267,7 @@ def run_case(case: Case, output: str | Path, progress: Progress | None = None, p
     basis_scale = float(np.max(np.abs(dyn.basis)))
     atol = problem.absolute_tolerance(case.run.atol, basis_scale, formulation.cutoff or top or 1.0)
     tracker = PassageTracker(found.forward, plan.passages, case.verdict.band)
-    sampler = Sampler(problem, formulation.residual, model.bearings)
+    sampler = Sampler(problem, formulation.residual, model.bearings, formulation.static_residual)
     vibration = StaticOffset(plan.sag, model.bearings)
     chunk_samples = max(1, int(round(case.run.chunk * case.run.output_rate)))
 

@@ -171,15 +171,16 @@ def test_stretching_tangent_is_the_derivative_of_the_force():
     np.testing.assert_allclose(tangent, np.array(columns).T, rtol=0, atol=1e-6 * np.abs(tangent).max())
 
 
-def test_a_rotor_at_rest_under_gravity_stays_put():
+def test_a_rotor_at_rest_under_gravity_stays_put(tmp_path):
     """Zero unbalance, zero spin: the run starts in the equilibrium and stays there (no drop transient).
 
-    The reduced rotor's equilibrium is the full model's sag (the sag is in its basis), as is the full
-    formulation's.  Mutation: the same run started from the undeformed shape drops and rings with an
-    amplitude of the order of the sag.
+    The kept modes hold the full model's sag within the completeness tolerance (``sag_error``), the
+    reduced equilibrium plus the static residual is the sag, and the full formulation starts from it.
+    Mutation: the same run started from the undeformed shape drops and rings with the whole sag.
     """
     case = beam_on_springs(4, order=4, disk_mass=2.0)
     case["drive"] = {"kind": "torque", "torque": 0.0}
+    case["run"] = {"duration": 0.2, "output_rate": 500.0, "rtol": 1e-9, "atol": 1e-12}
     loaded = case_from_dict(case)
     model = build_model(loaded)
     sag = static_sag(model)
@@ -188,16 +189,21 @@ def test_a_rotor_at_rest_under_gravity_stays_put():
     np.testing.assert_allclose(full.rest, sag, rtol=0, atol=1e-12 * np.abs(sag).max())
     formulation = choose_formulation(loaded, model, (0.0, 0.0), sag=sag)
     dyn = formulation.dynamics
-    np.testing.assert_allclose(dyn.lateral(formulation.rest), sag, rtol=0, atol=1e-10 * np.abs(sag).max())
+    translation = lambda x: np.hypot(x[U::DOFS_PER_NODE], x[V::DOFS_PER_NODE])  # noqa: E731
+    missed = translation(formulation.static_residual).max() / translation(sag).max()
+    assert missed < loaded.run.completeness_tolerance
 
-    def largest_motion(rest):
-        problem = RunupProblem(dyn, ConstantTorque(0.0, 0.0), rest=rest)
-        atol = problem.absolute_tolerance(1e-12, float(np.abs(dyn.basis).max()), 1000.0)
-        y = np.hstack([c.y for c in integrate(problem, 0.2, 500.0, 0.2, 1e-9, atol, "DOP853")])
-        return np.abs(dyn.lateral(y[: dyn.size]) - sag[:, None]).max() / np.abs(sag).max()
+    run_case(loaded, tmp_path / "rest.h5")
+    with h5py.File(tmp_path / "rest.h5", "r") as f:
+        motion = max(np.abs(f["response"][c][()] - f["static"][c][()]).max() for c in ("u", "v"))
+    still = motion / np.abs(sag).max()
 
-    still, dropped = largest_motion(formulation.rest), largest_motion(None)
-    print(f"measured: at rest under gravity: max |x - x_static| / sag {still:.1e}; dropped {dropped:.2f}")
+    problem = RunupProblem(dyn, ConstantTorque(0.0, 0.0))  # from the undeformed shape
+    atol = problem.absolute_tolerance(1e-12, float(np.abs(dyn.basis).max()), 1000.0)
+    y = np.hstack([c.y for c in integrate(problem, 0.2, 500.0, 0.2, 1e-9, atol, "DOP853")])
+    dropped = np.abs(dyn.lateral(y[: dyn.size]) - dyn.lateral(formulation.rest)[:, None]).max() / np.abs(sag).max()
+    print(f"measured: at rest under gravity: sag missed by the kept modes {missed:.1e}, "
+          f"max |x - x_static| / sag {still:.1e}; started undeformed {dropped:.2f}")
     assert still < 1e-9
     assert dropped > 0.5
 
