@@ -279,3 +279,23 @@ def test_modes_about_the_sag():
     case["model"]["order"] = 2
     linear = build_model(case_from_dict(case))
     assert about_equilibrium(linear).stiffness is linear.stiffness
+
+
+def test_response_is_linearised_about_the_sag():
+    """``rotorsweep response``: at order 2 gravity changes nothing; at order 4 the criticals rise with the
+    tangent stiffness and the nonlinear whirl is declined with a note."""
+    from rotorsweep.response_io import compute_response
+
+    case = flexible_rotor(order=2, disk=False, drive={"kind": "torque", "torque": 0.1})
+    case["response"] = {"max_speed": 400.0, "points": 40, "nonlinear": True}
+    plain = compute_response(case_from_dict(case))
+    case["model"]["gravity"] = [0.0, -G]
+    heavy = compute_response(case_from_dict(case))
+    np.testing.assert_array_equal(heavy.whirl.speed, plain.whirl.speed)
+    np.testing.assert_array_equal(heavy.whirl.x, plain.whirl.x)
+    case["model"]["order"] = 4
+    quartic = compute_response(case_from_dict(case))
+    assert "model.gravity" in quartic.nonlinear.note
+    shift = np.array([q.speed - p.speed for q, p in zip(quartic.resonances, plain.resonances, strict=True)])
+    print(f"measured: response criticals about the sag (order 4): shift {shift} rad/s")
+    assert np.all(shift > 0)
