@@ -299,3 +299,25 @@ def equations_of_motion(
     out[2 * n + 1] = load * psid
     out[2 * n + 2] = dissipated
     return out
+
+
+NO_GRAVITY = np.zeros(0)  # a compile-time constant inside the kernel below
+
+
+@njit(cache=True, fastmath={"reassoc", "contract"})
+def equations_without_gravity(
+    y, drive_torque, prescribed_acceleration, load, order,
+    fields, polar, inertia_outer, polar_minus_transverse, axial, mass_constant, linear, damping, circulatory,
+    unbalance_map, unbalance_mass, unbalance_eccentricity, unbalance_angle,
+):
+    """``equations_of_motion`` without its two gravity operators (``weight``, ``gravity`` empty).
+
+    Numba unboxes every array argument on every call (some 0.14 us each, the paper case makes 1.6e5
+    calls), so a run without gravity calls this entry, whose empty operators are compile-time
+    constants, and pays nothing for gravity.
+    """
+    return equations_of_motion(
+        y, drive_torque, prescribed_acceleration, load, order,
+        fields, polar, inertia_outer, polar_minus_transverse, axial, mass_constant, linear, damping, circulatory,
+        unbalance_map, unbalance_mass, unbalance_eccentricity, unbalance_angle, NO_GRAVITY, NO_GRAVITY,
+    )

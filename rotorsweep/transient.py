@@ -28,7 +28,7 @@ from scipy.integrate import solve_ivp
 from .drive import DriveLaw, SpinLoad
 from .dynamics import RotorDynamics
 from .errors import SolverError
-from .kernels import equations_of_motion
+from .kernels import equations_of_motion, equations_without_gravity
 
 HELD = 0
 """Motion of a spin held at rest by the Coulomb load (the others are +1 forward and -1 backward)."""
@@ -63,6 +63,9 @@ class RunupProblem:
         self.compiled = compiled
         self.speed_index = 2 * dynamics.size + 1  # psi_d in y, and psi_dd in y_d
         self._operators = dynamics.kernel_operators()
+        self._compiled = equations_of_motion
+        if not dynamics.weight.size:  # the entry without the (empty) gravity operators: cheaper calls
+            self._compiled, self._operators = equations_without_gravity, self._operators[:-2]
 
     @property
     def size(self) -> int:
@@ -167,7 +170,7 @@ class RunupProblem:
 
     @property
     def _kernel(self) -> Callable:
-        return equations_of_motion if self.compiled else self._reference_kernel
+        return self._compiled if self.compiled else self._reference_kernel
 
     def rhs(self, motion: int, tripped: bool) -> Callable[[float, np.ndarray], np.ndarray]:
         """``rhs(t, y) = y_d``: rates, accelerations, drive, load and dissipated power (W), drive states.

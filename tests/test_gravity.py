@@ -299,3 +299,22 @@ def test_response_is_linearised_about_the_sag():
     shift = np.array([q.speed - p.speed for q, p in zip(quartic.resonances, plain.resonances, strict=True)])
     print(f"measured: response criticals about the sag (order 4): shift {shift} rad/s")
     assert np.all(shift > 0)
+
+
+def test_the_kernel_without_gravity_takes_the_operators_but_the_gravity_ones():
+    """``equations_without_gravity`` (what a run without gravity calls) takes ``KernelOperators`` less
+    ``weight`` and ``gravity``, and gives what ``equations_of_motion`` gives with them empty."""
+    import inspect
+
+    from rotorsweep.kernels import KernelOperators, equations_of_motion, equations_without_gravity
+
+    parameters = list(inspect.signature(equations_without_gravity.py_func).parameters)
+    assert tuple(parameters[4:]) == KernelOperators._fields[:-2] and KernelOperators._fields[-2:] == ("weight", "gravity")
+    _, model = small_rotor(4, kxy=2e4, damping=30.0)
+    dyn = reduce(model, modal_basis(model, 3000.0))
+    operators = dyn.kernel_operators()
+    assert operators.weight.size == 0 and operators.gravity.size == 0
+    q, qd = random_rotor_state(dyn, np.random.default_rng(RNG_SEED))
+    y = np.concatenate([q, qd, np.zeros(3)])
+    np.testing.assert_array_equal(equations_without_gravity(y, 0.3, math.nan, 0.05, *operators[:-2]),
+                                  equations_of_motion(y, 0.3, math.nan, 0.05, *operators))
