@@ -698,12 +698,13 @@ def balance_ahead(model: RotorModel, index: int, critical: float, speed: float, 
     """The steady balance from ``speed`` to ``critical (1 + band)`` (rad/s) ahead of a spin near ``critical``.
 
     ``T_res`` is the order-4 whirl branch's on its rising path where the model is of order 4 on
-    isotropic bearings (the linear one there is too low to tell a held spin from a creeping one),
-    else the linear steady response's.  ``drive_torque`` and ``load_torque`` (N m) are functions of
+    isotropic bearings without gravity (the linear one there is too low to tell a held spin from a
+    creeping one), else the linear steady response's (of ``model`` as given: linearised about the
+    sag under gravity).  ``drive_torque`` and ``load_torque`` (N m) are functions of
     speeds (rad/s).
     """
     top = critical * (1.0 + band)
-    if model.order == 4 and isotropic_bearings(model.bearings):
+    if model.order == 4 and isotropic_bearings(model.bearings) and model.gravity is None:
         try:
             resonance = nonlinear_resonance(model, index, critical, top, band, cutoff_ratio, load_torque)
         except ValueError:  # no branch traced: weighed against the linear resistance below

@@ -19,6 +19,7 @@ from .plan import RunPlan, plan_run
 from .reduction import ResidualResponse
 from .response import balance_ahead
 from .results import RunWriter
+from .statics import linearised
 from .transient import Chunk, RunupProblem, integrate
 from .verdict import PassageTracker, SteadyBalance, Verdict, judge
 
@@ -50,11 +51,14 @@ class Sampler:
     """Per-sample series (SI) of each chunk, keyed like the result file's datasets.
 
     The response is the integrated modes plus the dropped modes' correction, which needs the spin
-    acceleration: the speed's central difference over the samples, carried across chunks.
+    acceleration: the speed's central difference over the samples, carried across chunks, plus
+    under gravity the dropped modes' share of the sag, ``static_residual`` (n_dofs,).
     """
 
-    def __init__(self, problem: RunupProblem, residual: ResidualResponse | None, bearings: Bearings):
+    def __init__(self, problem: RunupProblem, residual: ResidualResponse | None, bearings: Bearings,
+                 static_residual: np.ndarray | None = None):
         self.problem, self.residual, self.bearings = problem, residual, bearings
+        self.static_residual = static_residual
         self._previous: tuple[float, float] | None = None
 
     def spin_acceleration(self, t: np.ndarray, speed: np.ndarray) -> np.ndarray:
@@ -76,6 +80,8 @@ class Sampler:
             psidd = self.spin_acceleration(chunk.t, qd[-1])
             dx, dxd = self.residual.correction(q[-1], qd[-1], psidd)
             x, xd = x + dx, xd + dxd
+        if self.static_residual is not None:
+            x = x + self.static_residual[:, None]
         kinetic, potential = dyn.energies(q, qd)
         force = self.bearings.forces(x, xd)
         return self.problem.sample_torques(chunk.t, chunk.y, chunk.motion) | {
@@ -95,6 +101,29 @@ class Sampler:
         }
 
 
+class StaticOffset:
+    """The vibration about the static equilibrium, which the verdict judges (docs/model.md, sect. 11).
+
+    Under gravity ``sag`` (n_nodes, 4) is ``(u, v, phi, theta)`` at rest (m, rad), and ``bearing_force``
+    (2, n_bearings) the bearings' static forces on the shaft (N); without (``sag`` None) nothing is removed.
+    """
+
+    def __init__(self, sag: np.ndarray | None, bearings: Bearings):
+        self.held = sag is not None
+        if self.held:
+            self.sag = sag.reshape(-1, DOFS_PER_NODE)
+            self.bearing_force = bearings.forces(sag[:, None], np.zeros((sag.size, 1)))[:, 0, :]
+
+    def radial(self, values: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+        """Radial amplitude (samples, nodes) (m) and bearing load (samples, bearings) (N) about the equilibrium."""
+        u, v = values["response/u"], values["response/v"]
+        fx, fy = values["bearing/force_x"], values["bearing/force_y"]
+        if self.held:
+            u, v = u - self.sag[:, U], v - self.sag[:, V]
+            fx, fy = fx - self.bearing_force[0], fy - self.bearing_force[1]
+        return np.hypot(u, v), np.hypot(fx, fy)
+
+
 def run_case(
     case: Case, output: str | Path, progress: Progress | None = None, plan: RunPlan | None = None
 ) -> RunSummary:
@@ -109,12 +138,13 @@ def run_case(
     model, law, load, formulation, found = plan.model, plan.law, plan.load, plan.formulation, plan.criticals
     duration, trip = case.run.duration, case.drive.trip_time
     dyn = formulation.dynamics
-    problem = RunupProblem(dyn, law, load, trip)
+    problem = RunupProblem(dyn, law, load, trip, rest=formulation.rest)
     problem.warm_up()
     basis_scale = float(np.max(np.abs(dyn.basis)))
     atol = problem.absolute_tolerance(case.run.atol, basis_scale, formulation.rate_scale)
     tracker = PassageTracker(found.forward, plan.passages, case.verdict.band)
-    sampler = Sampler(problem, formulation.residual, model.bearings)
+    sampler = Sampler(problem, formulation.residual, model.bearings, formulation.static_residual)
+    vibration = StaticOffset(plan.sag, model.bearings)
     chunk_samples = max(1, int(round(case.run.chunk * case.run.output_rate)))
 
     outcome, message, interrupted = "running", "", False
@@ -126,15 +156,18 @@ def run_case(
                             dyn.size if formulation.method == "modal" else 0, formulation.cutoff,
                             formulation.completeness)
         writer.write_criticals(found.forward, found.backward)
+        if plan.sag is not None:
+            writer.write_static(model.gravity, vibration.sag, vibration.bearing_force)
+            f["critical_speeds"].attrs["description"] = (
+                "critical speeds of the model linearised about the static sag, as `rotorsweep modes` computes them"
+            )
         try:
             for chunk in integrate(
                 problem, duration, case.run.output_rate, case.run.chunk, case.run.rtol, atol, formulation.integrator
             ):
                 values = sampler(chunk)
                 writer.append(chunk.t, values)
-                radial = np.hypot(values["response/u"], values["response/v"])
-                tracker.update(chunk.t, values["spin/speed"], radial,
-                               np.hypot(values["bearing/force_x"], values["bearing/force_y"]))
+                tracker.update(chunk.t, values["spin/speed"], *vibration.radial(values))
                 held_since = chunk.held_since
                 for key in stats:
                     stats[key] += getattr(chunk, key)
@@ -172,7 +205,8 @@ def weigh_capture(plan: RunPlan, case: Case, verdict: Verdict, end: float, tripp
     """The steady torque balance ahead of a run captured at ``verdict.captured_index`` that ended at ``end`` (s)."""
     critical = float(plan.criticals.forward[verdict.captured_index - 1])
     drive = (lambda speeds: np.zeros(np.shape(speeds))) if tripped(end) else steady_torque(plan.law, end)
-    return balance_ahead(plan.model, verdict.captured_index, critical, verdict.final_speed, case.verdict.band,
+    model = plan.model if plan.sag is None else linearised(plan.model, plan.sag)
+    return balance_ahead(model, verdict.captured_index, critical, verdict.final_speed, case.verdict.band,
                          case.run.cutoff_ratio, drive, load_curve(plan.load))
 
 

@@ -50,15 +50,22 @@ class RunupProblem:
         load: SpinLoad = SpinLoad(),
         trip_time: float | None = None,
         compiled: bool = True,
+        rest: np.ndarray | None = None,
     ):
+        """``rest``: the lateral coordinates (r,) the run starts from (the static equilibrium under gravity)."""
         self.dynamics = dynamics
+        self.rest = np.zeros(dynamics.size) if rest is None else np.asarray(rest, dtype=float)
         self.drive = drive
         self.load = load
         self.trip_time = math.inf if trip_time is None else float(trip_time)
         self.breaks = sorted({b for b in (*drive.breaks, self.trip_time) if 0.0 < b < math.inf})
         self.compiled = compiled
         self.speed_index = 2 * dynamics.size + 1  # psi_d in y, and psi_dd in y_d
-        self._operators = dynamics.kernel_operators() if compiled else ()  # the reference kernel reads dynamics
+        self._operators = ()  # the reference kernel reads the dynamics itself
+        if compiled:
+            self._operators = dynamics.kernel_operators()
+            if not dynamics.weight.size:  # the entry without the (empty) gravity operators: cheaper calls
+                self._operators = self._operators[:-2]
 
     @property
     def size(self) -> int:
@@ -70,7 +77,9 @@ class RunupProblem:
         return y[:n], y[n : 2 * n], y[2 * n : 2 * n + 3]
 
     def initial_state(self) -> np.ndarray:
+        """At rest in ``rest`` (lateral) and at ``psi = 0``, spinning at the drive's initial speed."""
         y = np.zeros(self.size)
+        y[: self.dynamics.size] = self.rest
         y[self.speed_index] = self.drive.initial_speed
         return y
 
@@ -163,9 +172,9 @@ class RunupProblem:
     def _kernel(self) -> Callable:
         if not self.compiled:
             return self._reference_kernel
-        from .kernels import equations_of_motion  # numba loads with the first compiled run
+        from .kernels import equations_of_motion, equations_without_gravity  # numba loads with the first compiled run
 
-        return equations_of_motion
+        return equations_of_motion if self.dynamics.weight.size else equations_without_gravity
 
     def rhs(self, motion: int, tripped: bool) -> Callable[[float, np.ndarray], np.ndarray]:
         """``rhs(t, y) = y_d``: rates, accelerations, drive, load and dissipated power (W), drive states.
