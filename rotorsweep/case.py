@@ -292,6 +292,10 @@ class Model(_Frozen):
     """Structural model options."""
 
     order: Annotated[Literal[2, 4], BeforeValidator(_integer_only)] = 4
+    axial: Literal["local", "immovable", "free"] = "local"
+    """How the centre line is held axially, which sets the order-4 stretching (docs/model.md, sect. 10):
+    ``local`` (w = 0 everywhere, the paper), ``immovable`` (ends held at the outermost bearings, w condensed),
+    ``free`` (a floating bearing: no stretching)."""
 
 
 class Run(_Frozen):

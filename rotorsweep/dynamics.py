@@ -7,7 +7,11 @@ quantities (``psi_dot`` is not small), is
 
     T = 1/2 eta_d' M0 eta_d + 1/2 J_P psi_d^2 + psi_d sum_k J_p,k g(theta_k) phi_d,k
         + 1/2 sum_k (J_p,k - J_t,k) h(theta_k) phi_d,k^2 + T_unbalance          (eqs 15-16)
-    U = 1/2 eta' K eta + [order 4] sum_k EA_k/8 (theta_k^2 + phi_k^2)^2           (eq 21)
+    U = 1/2 eta' K eta + [order 4] U_stretch                                     (eq 21)
+
+with the membrane energy ``U_stretch`` of ``model.axial`` (docs/model.md, sect. 10; ``e_k = theta_k^2 +
+phi_k^2``, ``a_k`` the stretching weights ``axial``): ``sum_k a_k/8 e_k^2`` (local, ``a = EA w``, the
+paper's), ``(sum_k a_k e_k)^2 / 8`` (immovable, ``a = w / sqrt(int_span dz/EA)`` on the span), or 0 (free)
 
 with ``g = theta, h = 0`` at order 2 and ``g = sin(theta) = theta - theta^3/6``,
 ``h = sin^2(theta) = theta^2`` at order 4, the exact ``omega_3 = psi_d + sin(theta) phi_d`` and
@@ -23,7 +27,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from .fem import PHI, THETA, U, V, dof
-from .kernels import KernelOperators, add_unbalances, unbalance_kinetic_energy
+from .kernels import AXIAL_CONDITIONS, IMMOVABLE, LOCAL, KernelOperators, add_unbalances, unbalance_kinetic_energy
 from .model import RotorModel
 
 
@@ -41,7 +45,7 @@ class RotorDynamics:
     fields: np.ndarray  # (2 p, r + 1)
     polar: np.ndarray  # (p,) J_p weights (kg m^2)
     polar_minus_transverse: np.ndarray  # (p,) J_p - J_t (kg m^2)
-    axial: np.ndarray  # (p,) EA weights (N m)
+    axial: np.ndarray  # (p,) stretching weights a_k of model.Stretching (EA w, N m, when local)
     mass_constant: np.ndarray  # (r + 1, r + 1): M0, and J_P of shaft, disks and the drive
     stiffness: np.ndarray  # (r, r) symmetric part of K
     circulatory: np.ndarray  # (r, r) skew part of K (cross-coupled bearing stiffness)
@@ -52,6 +56,7 @@ class RotorDynamics:
     unbalance_eccentricity: np.ndarray  # (n_u,) m
     unbalance_angle: np.ndarray  # (n_u,) rad
     order: int
+    axial_condition: int = LOCAL  # kernels.LOCAL, IMMOVABLE or FREE
 
     @property
     def size(self) -> int:
@@ -69,9 +74,14 @@ class RotorDynamics:
         upper = np.triu_indices(r)
         phi_rows = self.fields[p:, :r]
         inertia_outer = self.polar_minus_transverse[:, None] * phi_rows[:, upper[0]] * phi_rows[:, upper[1]]
+        membrane = np.zeros((r, r))
+        if self.axial_condition == IMMOVABLE:
+            theta_rows = self.fields[:p, :r]
+            membrane = theta_rows.T @ (self.axial[:, None] * theta_rows) + phi_rows.T @ (self.axial[:, None] * phi_rows)
         return KernelOperators(
             order=self.order, fields=self.fields, polar=self.polar, inertia_outer=np.ascontiguousarray(inertia_outer),
-            polar_minus_transverse=self.polar_minus_transverse, axial=self.axial, mass_constant=self.mass_constant,
+            polar_minus_transverse=self.polar_minus_transverse, axial=self.axial,
+            axial_condition=self.axial_condition, membrane=membrane, mass_constant=self.mass_constant,
             linear=self.linear, damping=self.damping, circulatory=self.circulatory, unbalance_map=self.unbalance_map,
             unbalance_mass=self.unbalance_mass, unbalance_eccentricity=self.unbalance_eccentricity,
             unbalance_angle=self.unbalance_angle,
@@ -87,6 +97,19 @@ class RotorDynamics:
             return theta, 1.0, None
         square = theta * theta  # products, not powers: this runs on every sample of every chunk
         return theta - theta * square / 6.0, 1.0 - 0.5 * square, square
+
+    def _stretching_coefficients(self, th: np.ndarray, ph: np.ndarray) -> np.ndarray:
+        """``s_k`` with ``dU_stretch/dq = sum_k s_k (theta_k dtheta_k/dq + phi_k dphi_k/dq)``.
+
+        Local: ``s_k = a_k e_k / 2``; immovable: ``s_k = a_k (sum_j a_j e_j) / 2``, the uniform axial
+        force N times the quadrature weight; free: 0.
+        """
+        stretch = th * th + ph * ph
+        if self.axial_condition == LOCAL:
+            return 0.5 * self.axial * stretch
+        if self.axial_condition == IMMOVABLE:
+            return 0.5 * self.axial * float(self.axial @ stretch)
+        return np.zeros_like(th)
 
     def mass_and_forces(self, q: np.ndarray, qd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``M(q)`` and ``f(q, q_d)`` of Lagrange's equations (eq 31) without drive and load torque.
@@ -112,7 +135,7 @@ class RotorDynamics:
         if h is not None:
             dj = self.polar_minus_transverse
             m += phi_rows.T @ ((dj * h)[:, None] * phi_rows)
-            s = 0.5 * self.axial * (th**2 + ph**2)
+            s = self._stretching_coefficients(th, ph)
             a = a + 2.0 * dj * th * thd * phd + s * ph
             b = b - dj * th * phd**2 + s * th
         f = -(self.linear @ np.concatenate((q, qd))) - self.fields.T @ np.concatenate((b, a))
@@ -132,7 +155,10 @@ class RotorDynamics:
         if h is not None:
             kinetic = kinetic + 0.5 * (self.polar_minus_transverse @ (h * phd * phd))
             stretch = th * th + ph * ph
-            potential = potential + (self.axial / 8.0) @ (stretch * stretch)
+            if self.axial_condition == LOCAL:
+                potential = potential + (self.axial / 8.0) @ (stretch * stretch)
+            elif self.axial_condition == IMMOVABLE:
+                potential = potential + (self.axial @ stretch) ** 2 / 8.0
         if self.unbalance_mass.size:
             kinetic = kinetic + unbalance_kinetic_energy(np.ascontiguousarray(q), np.ascontiguousarray(qd),
                                                          *self.unbalance_arguments)
@@ -174,7 +200,7 @@ def reduce(model: RotorModel, basis: np.ndarray) -> RotorDynamics:
         fields=np.vstack([with_psi(p.theta), with_psi(p.phi)]),
         polar=p.polar,
         polar_minus_transverse=p.polar - p.transverse,
-        axial=p.axial,
+        axial=model.stretching.weight,
         mass_constant=mass_constant,
         stiffness=stiffness,
         circulatory=circulatory,
@@ -185,6 +211,7 @@ def reduce(model: RotorModel, basis: np.ndarray) -> RotorDynamics:
         unbalance_eccentricity=u.eccentricity,
         unbalance_angle=u.angle,
         order=model.order,
+        axial_condition=AXIAL_CONDITIONS[model.stretching.kind],
     )
 
 

@@ -17,6 +17,11 @@ import numpy as np
 from numba import njit
 
 
+LOCAL, IMMOVABLE, FREE = range(3)
+AXIAL_CONDITIONS = {"local": LOCAL, "immovable": IMMOVABLE, "free": FREE}
+"""Codes of ``model.axial`` in the kernels: how the stretching energy of ``axial`` weights is summed."""
+
+
 class KernelOperators(NamedTuple):
     """The operators of one reduced rotor, by name, as ``equations_of_motion`` takes them.
 
@@ -29,7 +34,9 @@ class KernelOperators(NamedTuple):
     polar: np.ndarray  # (p,) J_p weights (kg m^2)
     inertia_outer: np.ndarray  # (p, r (r + 1) / 2) upper triangle of (J_p - J_t)_k phi_k phi_k'
     polar_minus_transverse: np.ndarray  # (p,) J_p - J_t (kg m^2)
-    axial: np.ndarray  # (p,) EA weights (N m)
+    axial: np.ndarray  # (p,) stretching weights (model.Stretching): EA w (N m) when local
+    axial_condition: int  # LOCAL, IMMOVABLE or FREE
+    membrane: np.ndarray  # (r, r) S with sum_k axial_k (theta_k^2 + phi_k^2) = eta' S eta (immovable)
     mass_constant: np.ndarray  # (r + 1, r + 1)
     linear: np.ndarray  # (r + 1, 2 r + 2): (q, q_d) -> K eta + C eta_d
     damping: np.ndarray  # (r, r)
@@ -169,7 +176,8 @@ def solve_spd(a, b, n):
 @njit(cache=True, fastmath={"reassoc", "contract"})
 def equations_of_motion(
     y, drive_torque, prescribed_acceleration, load, order,
-    fields, polar, inertia_outer, polar_minus_transverse, axial, mass_constant, linear, damping, circulatory,
+    fields, polar, inertia_outer, polar_minus_transverse, axial, axial_condition, membrane, mass_constant, linear,
+    damping, circulatory,
     unbalance_map, unbalance_mass, unbalance_eccentricity, unbalance_angle,
 ):
     """First-order right-hand side ``y_d`` of the run-up (same sums as ``RotorDynamics.mass_and_forces``).
@@ -180,6 +188,9 @@ def equations_of_motion(
     spin equation.  ``inertia_outer[k]`` is the upper triangle, row by
     row, of ``(J_p - J_t)_k phi_k phi_k'`` (``phi_k``: the phi row of ``fields`` at point ``k``),
     so the 4th-order inertia ``sum_k (J_p - J_t)_k theta_k^2 phi_k phi_k'`` is one contiguous sum.
+    The stretching is summed point by point when ``LOCAL``; when ``IMMOVABLE`` its energy
+    ``(eta' S eta)^2 / 8`` of the one scalar ``eta' S eta`` (``S = membrane``) gives the force
+    ``-1/2 (eta' S eta) S eta``; ``FREE`` has none.
     The arguments after ``load`` are the fields of ``KernelOperators``, in its order and by its
     names (``kernel(y, T, a, T_load, *operators)``; a test holds the two lists equal).
     """
@@ -217,7 +228,7 @@ def equations_of_motion(
             h = th * th
             for i in range(packed.size):  # contiguous, vectorised: the costliest sum of the kernel
                 packed[i] += h * inertia_outer[k, i]
-            s = 0.5 * axial[k] * (th * th + ph * ph)
+            s = 0.5 * axial[k] * (th * th + ph * ph) if axial_condition == LOCAL else 0.0
             a += 2.0 * dj * th * thd * phd + s * ph
             b += -dj * th * phd * phd + s * th
         for i in range(r):
@@ -228,6 +239,16 @@ def equations_of_motion(
             for j in range(i, r):
                 m[i, j] += packed[idx]
                 idx += 1
+    if order == 4 and axial_condition == IMMOVABLE:
+        stretched = np.zeros(r)  # S eta
+        for i in range(r):
+            for j in range(r):
+                stretched[i] += membrane[i, j] * q[j]
+        stretch = 0.0  # eta' S eta = sum_k axial_k (theta_k^2 + phi_k^2)
+        for i in range(r):
+            stretch += q[i] * stretched[i]
+        for i in range(r):
+            f[i] -= 0.5 * stretch * stretched[i]
     for i in range(r):
         m[r, i] = m[i, r]
         acc = 0.0

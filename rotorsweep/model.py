@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .case import Case
+from .errors import CaseError
 from .fem import DOFS_PER_NODE, PHI, THETA, U, V, dof, gauss_interpolation
 from .mesh import Mesh, build_mesh
 
@@ -76,6 +77,23 @@ class Bearings:
 
 
 @dataclass(frozen=True)
+class Stretching:
+    """The order-4 membrane energy of the centre line under the axial condition ``kind`` (docs/model.md, sect. 10).
+
+    With ``e_k = theta_k^2 + phi_k^2`` at the inertia points,
+
+    * ``local`` (``w = 0`` everywhere, the paper): ``U = sum_k weight_k / 8 e_k^2``, ``weight = EA w`` (N m);
+    * ``immovable`` (``w`` held at the outermost bearings, free between them and condensed):
+      ``U = (sum_k weight_k e_k)^2 / 8`` with ``weight = w / sqrt(C)`` (sqrt(N m)) on the span between the
+      outermost bearings, zero outside it, and ``C = int_span dz / EA`` (m/N) the span's axial compliance;
+    * ``free`` (a floating bearing): ``U = 0``, ``weight = 0``.
+    """
+
+    kind: str
+    weight: np.ndarray  # (p,) per inertia point
+
+
+@dataclass(frozen=True)
 class RotorModel:
     """Linear operators and inertia points of a rotor; everything in SI units."""
 
@@ -88,6 +106,7 @@ class RotorModel:
     damping: np.ndarray
     spin_coupling: np.ndarray
     order: int
+    stretching: Stretching  # the order-4 membrane energy under model.axial
     drive_inertia: float = 0.0  # kg m^2: motor rotor and coupling, rigidly coupled to the spin
 
     @property
@@ -159,6 +178,30 @@ def build_points(case: Case, mesh: Mesh) -> InertiaPoints:
     )
 
 
+def span_weights(mesh: Mesh, n_points: int) -> np.ndarray:
+    """Quadrature weight (m) of each inertia point between the outermost bearings; zero outside and at disks."""
+    g = gauss_interpolation(mesh.z)
+    bearing_z = mesh.z[list(mesh.bearing_nodes)]
+    start, end = mesh.z[g.element], mesh.z[g.element + 1]  # bearings sit on nodes: elements are in or out
+    inside = (start >= bearing_z.min()) & (end <= bearing_z.max())
+    return np.concatenate([np.where(inside, g.weight, 0.0), np.zeros(n_points - g.weight.size)])
+
+
+def build_stretching(kind: str, mesh: Mesh, points: InertiaPoints) -> Stretching:
+    """The stretching weights of axial condition ``kind`` (``Stretching``); ``immovable`` needs a span."""
+    if kind == "local":
+        return Stretching(kind, points.axial)
+    if kind == "free":
+        return Stretching(kind, np.zeros_like(points.axial))
+    span = span_weights(mesh, points.axial.size)
+    if not span.any():
+        raise CaseError('model.axial = "immovable" holds the shaft axially at its outermost bearings: '
+                        "it needs bearings at two different positions")
+    on_span = span > 0
+    compliance = np.sum(span[on_span] ** 2 / points.axial[on_span])  # sum w / EA, with axial = EA w
+    return Stretching(kind, span / np.sqrt(compliance))
+
+
 def _gram(rows: np.ndarray, weights: np.ndarray, other: np.ndarray | None = None) -> np.ndarray:
     """``rows' diag(weights) other``: the matrix of a weighted point sum of two fields."""
     return rows.T @ (weights[:, None] * (rows if other is None else other))
@@ -207,5 +250,6 @@ def build_model(case: Case) -> RotorModel:
         damping=c_bearing,
         spin_coupling=_gram(p.phi, p.polar, p.theta),
         order=case.model.order,
+        stretching=build_stretching(case.model.axial, mesh, p),
         drive_inertia=case.drive.inertia,
     )
