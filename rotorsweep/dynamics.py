@@ -27,7 +27,14 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from .fem import PHI, THETA, U, V, dof
-from .kernels import AXIAL_CONDITIONS, IMMOVABLE, LOCAL, KernelOperators, add_unbalances, unbalance_kinetic_energy
+from .kernels import (
+    AXIAL_CONDITIONS,
+    IMMOVABLE,
+    LOCAL,
+    KernelOperators,
+    add_unbalances,
+    unbalance_kinetic_energy,
+)
 from .model import RotorModel
 
 
