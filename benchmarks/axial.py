@@ -1,19 +1,23 @@
 """Cost of ``model.axial`` (by hand, not in CI): ``python benchmarks/axial.py [REPEATS]``.
 
 Per condition: the compiled kernel's time per call on the paper case's reduced rotor (median of 20
-batches of 2000 calls at states from a run), and the paper case's ``rotorsweep run`` (whole process,
-cached kernels), ``REPEATS`` times each in fresh processes, interleaved.  Results: docs/performance.md.
+batches of 2000 calls at 16 random states), and the paper case's ``rotorsweep run`` (whole process,
+cached kernels), ``REPEATS`` times each in fresh processes, interleaved: wall and CPU time (the CPU time
+is the steadier on a shared machine) and the right-hand-side calls (``nfev``, deterministic).
+Results: docs/performance.md.
 """
 
 from __future__ import annotations
 
 import os
+import resource
 import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
 
+import h5py
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -48,13 +52,18 @@ def kernel_time(axial: str) -> float:
     return float(np.median(batches))
 
 
-def run_time(axial: str, output: Path) -> float:
-    """Wall time (s) of one ``rotorsweep run`` process of the paper case under ``axial``."""
+def run_time(axial: str, output: Path) -> tuple[float, float, int]:
+    """Wall and CPU time (s) and RHS calls of one ``rotorsweep run`` process of the paper case under ``axial``."""
     command = [sys.executable, "-c", "from rotorsweep.cli import app; app()", "run", str(CASE), "-o", str(output),
                "--quiet", "--set", f"model.axial={axial}"]
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
     subprocess.run(command, check=True, env={**os.environ, "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"})
-    return time.perf_counter() - start
+    wall = time.perf_counter() - start
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = after.ru_utime + after.ru_stime - before.ru_utime - before.ru_stime
+    with h5py.File(output) as f:
+        return wall, cpu, int(f.attrs["nfev"])
 
 
 def main() -> None:
@@ -70,7 +79,9 @@ def main() -> None:
             for axial in CONDITIONS:
                 times[axial].append(run_time(axial, Path(directory) / f"{axial}.h5"))
     for axial, values in times.items():
-        print(f"rotorsweep run, {axial:9s}: median {np.median(values):.2f} s, spread {min(values):.2f}-{max(values):.2f} s")
+        wall, cpu, calls = np.array(values).T
+        print(f"rotorsweep run, {axial:9s}: wall median {np.median(wall):.2f} s ({wall.min():.2f}-{wall.max():.2f}), "
+              f"CPU median {np.median(cpu):.2f} s ({cpu.min():.2f}-{cpu.max():.2f}), RHS calls {int(calls[0])}")
 
 
 if __name__ == "__main__":
