@@ -63,7 +63,7 @@ class RotorDynamics:
     unbalance_eccentricity: np.ndarray  # (n_u,) m
     unbalance_angle: np.ndarray  # (n_u,) rad
     order: int
-    axial_condition: int = LOCAL  # kernels.LOCAL, IMMOVABLE or FREE
+    axial_condition: int  # kernels.LOCAL, IMMOVABLE or FREE (model.axial)
 
     @property
     def size(self) -> int:
