@@ -27,18 +27,28 @@ import numpy as np
 
 from .dynamics import RotorDynamics, reduce
 from .errors import SolverError
-from .model import RotorModel
+from .model import IMMOVABLE, LOCAL, RotorModel
 
 NEWTON_STEPS = 50
 STEP_TOLERANCE = 1e-12  # Newton stops at a step this small relative to the largest coordinate
 
 
 def stretching_tangent(dyn: RotorDynamics, eta: np.ndarray) -> np.ndarray:
-    """``d^2/d eta^2 sum_k EA_k/8 (theta_k^2 + phi_k^2)^2`` (r, r) at ``eta``; zero at order 2."""
+    """The Hessian (r, r) of the order-4 stretching energy ``U_stretch`` of ``model.axial`` at ``eta``.
+
+    With ``e_k = theta_k^2 + phi_k^2``: local ``sum_k a_k/8 e_k^2`` gives
+    ``sum_k a_k [(theta_k t_k + phi_k p_k)(...)' + e_k/2 (t_k t_k' + p_k p_k')]`` (``t_k``, ``p_k`` the
+    theta and phi rows); immovable ``(eta' S eta)^2 / 8`` with ``S = sum_k a_k (t_k t_k' + p_k p_k')``
+    gives ``(eta' S eta)/2 S + (S eta)(S eta)'``; free has none, nor has order 2.
+    """
     r, p = dyn.size, dyn.polar.size
-    if dyn.order == 2:
+    if dyn.order == 2 or dyn.axial_condition not in (LOCAL, IMMOVABLE):
         return np.zeros((r, r))
     rows_theta, rows_phi = dyn.fields[:p, :r], dyn.fields[p:, :r]
+    if dyn.axial_condition == IMMOVABLE:
+        membrane = rows_theta.T @ (dyn.axial[:, None] * rows_theta) + rows_phi.T @ (dyn.axial[:, None] * rows_phi)
+        stretched = membrane @ eta
+        return 0.5 * (eta @ stretched) * membrane + np.outer(stretched, stretched)
     th, ph = rows_theta @ eta, rows_phi @ eta
     half = 0.5 * dyn.axial
     tt, pp, tp = half * (3.0 * th * th + ph * ph), half * (th * th + 3.0 * ph * ph), dyn.axial * th * ph

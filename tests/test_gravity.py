@@ -157,9 +157,12 @@ def test_compiled_kernel_with_gravity_equals_the_numpy_reference(order):
                 np.testing.assert_allclose(compiled, reference, rtol=1e-9, atol=1e-9 * np.max(np.abs(reference)))
 
 
-def test_stretching_tangent_is_the_derivative_of_the_force():
-    """``stretching_tangent`` against central differences of the order-4 force at the sag (and beyond)."""
+@pytest.mark.parametrize("axial", ["local", "immovable", "free"])
+def test_stretching_tangent_is_the_derivative_of_the_force(axial):
+    """``stretching_tangent`` against central differences of the order-4 force at the sag (and beyond),
+    for each ``model.axial`` (free: no stretching, a zero tangent)."""
     case, _ = small_rotor(4)
+    case["model"]["axial"] = axial
     model = build_model(case_from_dict(case))
     dyn = isolate(reduce(model, np.eye(model.n_dofs)), ("axial",))
     eta, _ = random_rotor_state(dyn, np.random.default_rng(RNG_SEED))
@@ -169,7 +172,11 @@ def test_stretching_tangent_is_the_derivative_of_the_force():
     columns = [(dyn.mass_and_forces(np.append(eta - h * e, 0.0), rest)[1][:r]
                 - dyn.mass_and_forces(np.append(eta + h * e, 0.0), rest)[1][:r]) / (2 * h) for e in np.eye(r)]
     tangent = stretching_tangent(dyn, eta)
-    np.testing.assert_allclose(tangent, np.array(columns).T, rtol=0, atol=1e-6 * np.abs(tangent).max())
+    scale = np.abs(np.array(columns)).max()
+    if axial == "free":
+        assert not tangent.any() and scale == 0.0
+        return
+    np.testing.assert_allclose(tangent, np.array(columns).T, rtol=0, atol=1e-6 * scale)
 
 
 def test_a_rotor_at_rest_under_gravity_stays_put(tmp_path):
