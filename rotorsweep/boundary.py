@@ -8,8 +8,8 @@ threshold lies in the final bracket ``(bracket_low, bracket_high]``, narrower th
 tolerance; ``threshold`` is ``bracket_high``, the smallest value seen to pass.  For a constant drive
 (``drive.torque`` or ``drive.acceleration``) the quasi-static threshold of ``rotorsweep response`` is
 reported beside it, and the bisection starts just below it: no run passes below that.  The searches of
-all varied values run in parallel on a :class:`~rotorsweep.executors.Runner`; every step's run
-file stays in the output directory, so a rerun resumes.  Linear and cubic least-squares fits of
+all varied values run in parallel, as :func:`rotorsweep.study.run_points` runs them; every step's
+run file stays in the output directory, so a rerun resumes.  Linear and cubic least-squares fits of
 threshold against varied value follow the paper's Figs 38 and 39.  Layout: docs/studies.md.
 """
 
@@ -23,25 +23,23 @@ from pathlib import Path
 import numpy as np
 
 from .case import Case, case_to_toml
-from .errors import CaseError
-from .executors import ProgressCallback, Runner
+from .errors import InputError
+from .executors import Runner
 from .h5io import atomic_h5, dataset, string_attr
 from .model import build_model
+from .progress import ProgressCallback
 from .response_io import compute_response
-from .sweep import (
-    COMPLETED,
+from .study import (
     Column,
     Point,
     Row,
     column_name,
-    completed_row,
-    empty_row,
     is_number,
     key_unit,
     parse_vary,
     read_base,
     resolve_point,
-    run_point,
+    run_points,
     study_directory,
     unique_files,
     value_text,
@@ -138,18 +136,12 @@ def find_threshold(passes: Callable[[float], bool], low: float, high: float, tol
     return search
 
 
-def passes_critical(row: Row, critical: int) -> bool:
-    """Whether the run of ``row`` passed forward critical speed number ``critical`` (1 = lowest)."""
-    going_up = [passed for k, d, passed in zip(row["index"], row["direction"], row["passed"]) if k == critical and d > 0]
-    return bool(going_up) and going_up[0]
-
-
 def judge_step(search: Search, value: float, row: Row, critical: int) -> Search:
     """Advance ``search`` by the run at ``value``; a run that did not complete stops it."""
-    if row["outcome"] not in COMPLETED:
-        where = f"{row['file']}: " if row["file"] else ""
-        return search.fail(f"{where}{row['outcome']}: {row['message']}".rstrip(": "))
-    return search.record(value, passes_critical(row, critical))
+    if not row.completed:
+        where = f"{row.file}: " if row.file else ""
+        return search.fail(f"{where}{row.outcome}: {row.message}".rstrip(": "))
+    return search.record(value, row.passed_at(critical))
 
 
 # --- fits --------------------------------------------------------------------------------------
@@ -234,7 +226,8 @@ def parse_search(text: str) -> tuple[str, float, float]:
     low, colon, high = span.partition(":")
     lo, hi = _finite(low), _finite(high)
     if not (sep and colon and key.strip()) or lo is None or hi is None or not lo < hi:
-        raise CaseError(f"--search {text!r}: expected KEY=LO:HI with numbers LO < HI, e.g. drive.acceleration=10:500")
+        example = "drive.acceleration=10:500"
+        raise InputError("search", repr(text), f"expected KEY=LO:HI with numbers LO < HI, e.g. {example}")
     return key.strip(), lo, hi
 
 
@@ -248,15 +241,15 @@ def build_boundary(
 ) -> BoundaryStudy:
     """Read and check a boundary study; every varied value's case at LO and at HI is validated."""
     if critical < 1:
-        raise CaseError(f"--critical {critical} is not allowed: expected a critical speed number >= 1 (1 = lowest)")
+        raise InputError("critical", critical, "expected a critical speed number >= 1 (1 = lowest)")
     base, data = read_base(path, overrides)
     variation = parse_vary(vary)
     key, low, high = parse_search(search)
     if key == variation.key:
-        raise CaseError(f"--search {key} is also the --vary key; search a different key")
+        raise InputError("search", key, "also the {vary} key; search a different key", ("vary",))
     tol = (high - low) / DEFAULT_DIVISIONS if tolerance is None else tolerance
     if not (math.isfinite(tol) and tol > 0):
-        raise CaseError(f"--tol {tolerance} is not allowed: expected a number > 0 ({key_unit(key)})")
+        raise InputError("tolerance", tolerance, f"expected a number > 0 ({key_unit(key)})")
     ends = [
         [resolve_point(data, [(variation.key, text), (key, repr(end))]) for end in (low, high)]
         for text in variation.texts
@@ -265,7 +258,7 @@ def build_boundary(
     values = [lo.values[0][1] for lo, _ in ends]
     bad = next((v for v in values if not is_number(v)), None)
     if bad is not None:
-        raise CaseError(f"--vary {variation.key}={value_text(bad)}: a boundary needs numbers to fit against")
+        raise InputError("vary", f"{variation.key}={value_text(bad)}", "a boundary needs numbers to fit against")
     quasi_static = tuple(quasi_static_threshold(lo.case, critical, key) for lo, _ in ends)
     return BoundaryStudy(
         base, data, critical, variation.key, variation.texts, tuple(map(float, values)), key, low, high, tol,
@@ -308,39 +301,30 @@ class BoundaryResult:
 
 
 class _Bisections:
-    """The searches of a study in flight: submits each search's next runs, reuses finished files."""
+    """A boundary study in flight (a :class:`~rotorsweep.study.Schedule`): one bisection per varied value.
 
-    def __init__(self, study: BoundaryStudy, directory: Path, runner: Runner) -> None:
-        self.study, self.directory, self.runner = study, directory, runner
+    A point's tag is ``(i, value)``: varied value ``i`` with the search key at ``value``.
+    """
+
+    def __init__(self, study: BoundaryStudy) -> None:
+        self.study = study
         self.searches = [Search(study.start(i), study.high, study.tolerance) for i in range(len(study.values))]
-        self.in_flight: set[tuple[int, float]] = set()
-        self.runs = self.reused = 0
 
-    def advance(self, i: int) -> None:
-        """Submit search ``i``'s next runs, judging at once those whose files already hold them."""
-        while todo := [v for v in self.searches[i].trials() if (i, v) not in self.in_flight]:
-            for value in todo:
-                point = self.study.point(i, value)
-                row = completed_row(self.directory / point.file, point.case)
-                if row is None:
-                    output = str(self.directory / point.file)
-                    self.runner.submit((i, value), run_point, case_to_toml(point.case), output)
-                    self.in_flight.add((i, value))
-                else:
-                    self.reused += 1
-                    self.searches[i] = judge_step(self.searches[i], value, row, self.study.critical)
+    def wanted(self) -> list[tuple[int, float]]:
+        return [(i, value) for i, search in enumerate(self.searches) for value in search.trials()]
 
-    def finish(self, i: int, value: float, row: Row) -> None:
-        """Judge the finished run of search ``i`` at ``value`` and submit what follows."""
-        self.in_flight.discard((i, value))
-        self.runs += 1
+    def point(self, tag: tuple[int, float]) -> Point:
+        return self.study.point(*tag)
+
+    def record(self, tag: tuple[int, float], row: Row) -> None:
+        i, value = tag
         self.searches[i] = judge_step(self.searches[i], value, row, self.study.critical)
-        self.advance(i)
 
-    def progress(self) -> tuple[int, int]:
-        """Runs done (made or reused) and the runs expected in all."""
-        done = self.runs + self.reused
-        return done, done + sum(s.remaining() for s in self.searches)
+    def remaining(self) -> int:
+        return sum(s.remaining() for s in self.searches)
+
+    def checkpoint(self) -> None:
+        """Nothing to keep up to date: the table is written once the searches end."""
 
 
 def run_boundary(
@@ -348,16 +332,9 @@ def run_boundary(
 ) -> BoundaryResult:
     """Run every search to its tolerance and write ``boundary.csv`` and ``boundary.h5`` in ``directory``."""
     with study_directory(directory) as directory:
-        state = _Bisections(study, directory, runner)
-        for i in range(len(study.values)):
-            state.advance(i)
-        if progress is not None:
-            progress(*state.progress())
-        for (i, value), row, error in runner.completed():
-            state.finish(i, value, row if error is None else empty_row("failed", error))
-            if progress is not None:
-                progress(*state.progress())
-        result = BoundaryResult(study, directory, tuple(state.searches), state.runs, state.reused)
+        bisections = _Bisections(study)
+        tally = run_points(bisections, directory, runner, progress)
+        result = BoundaryResult(study, directory, tuple(bisections.searches), tally.ran, tally.reused)
         write_boundary(directory, result)
     return result
 

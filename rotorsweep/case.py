@@ -34,7 +34,7 @@ from pydantic import (
 from pydantic.fields import FieldInfo
 from pydantic_core import PydanticCustomError
 
-from rotorsweep.errors import CaseError
+from rotorsweep.errors import CaseError, InputError
 
 Real = Annotated[float, Strict()]
 """A float; integers are accepted, booleans and strings are not. NaN/inf are rejected by the models."""
@@ -538,22 +538,22 @@ def _set_path(root: dict[str, Any], keys: list[str], value: Any, text: str) -> N
         if isinstance(node, list):
             if not _is_index(segment) or int(segment) >= len(node):
                 entries = f"indices 0..{len(node) - 1}" if node else "no entries"
-                raise CaseError(f"--set {text}: {here} is an array with {entries}, so '{segment}' does not exist")
+                raise InputError("overrides", text, f"{here} is an array with {entries}, so '{segment}' does not exist")
             key: str | int = int(segment)
         elif isinstance(node, dict):
             if _is_index(segment):
-                raise CaseError(
-                    f"--set {text}: {here} is a table, not an array; its keys are: {', '.join(node) or 'none'}"
+                raise InputError(
+                    "overrides", text, f"{here} is a table, not an array; its keys are: {', '.join(node) or 'none'}"
                 )
             key = segment
         else:
-            raise CaseError(f"--set {text}: {here} = {_show(node)} is a value, not a table or an array")
+            raise InputError("overrides", text, f"{here} = {_show(node)} is a value, not a table or an array")
         if depth == len(keys) - 1:
             node[key] = value
             return
         if isinstance(node, dict) and key not in node:
             if _is_index(keys[depth + 1]):
-                raise CaseError(f"--set {text}: the case has no {'.'.join(keys[: depth + 1])} array to index")
+                raise InputError("overrides", text, f"the case has no {'.'.join(keys[: depth + 1])} array to index")
             node[key] = {}
         node = node[key]
 
@@ -569,7 +569,7 @@ def apply_overrides(data: Mapping[str, Any], overrides: Sequence[str]) -> dict[s
         key, sep, raw = text.partition("=")
         keys = [k.strip() for k in key.split(".")]
         if not sep or not all(keys):
-            raise CaseError(f"--set {text!r}: expected KEY=VALUE with a dotted KEY, e.g. unbalance.0.mass=6e-3")
+            raise InputError("overrides", repr(text), "expected KEY=VALUE with a dotted KEY, e.g. unbalance.0.mass=6e-3")
         _set_path(result, keys, _parse_value(raw.strip()), text)
     return result
 

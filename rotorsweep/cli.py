@@ -2,7 +2,7 @@
 
 A new command is a function decorated with :func:`command`, taking ``CaseArg`` and ``SetOption``
 parameters and calling :func:`load`; a :class:`CaseError` or :class:`OutputError` then exits
-with ``EXIT_INVALID``, a :class:`SolverError` with ``EXIT_SOLVER`` and a failed write with
+with ``EXIT_INVALID`` (an :class:`InputError` naming the parameter by its option, :data:`OPTIONS`), a :class:`SolverError` with ``EXIT_SOLVER`` and a failed write with
 ``EXIT_OUTPUT``, each as one ``error: ...`` line on stderr (and, under ``--json``, a JSON
 object on stdout).  A command that writes checks its output path with
 :func:`~rotorsweep.h5io.check_output_file` (or ``check_output_dir``) before any work.
@@ -33,7 +33,7 @@ from rich.console import Console
 
 from rotorsweep import __version__
 from rotorsweep.case import Case, case_to_toml, load_case
-from rotorsweep.errors import CaseError, OutputError, OutputWriteError, SolverError
+from rotorsweep.errors import CaseError, InputError, OutputError, OutputWriteError, SolverError
 from rotorsweep.executors import quiet_warnings
 
 EXIT_OK = 0
@@ -43,6 +43,14 @@ EXIT_OUTPUT = 4
 EXIT_INTERRUPTED = 130
 WRITE_ERRORS = (errno.ENOSPC, errno.EDQUOT, errno.EFBIG, errno.EROFS, errno.EIO)  # exit 4: nothing was written
 MESSAGE_LIMIT = 1000  # characters of an error line; longer messages are shortened
+
+OPTIONS = {
+    "overrides": "--set", "vary": "--vary", "zipped": "--zip", "search": "--search", "critical": "--critical",
+    "tolerance": "--tol", "jobs": "--jobs", "scheduler": "--scheduler", "kind": "--kind", "node": "--node",
+    "dof": "--dof", "bands": "--bands", "window": "--window", "rpm": "--rpm", "envelope": "--envelope",
+    "output": "-o",
+}
+"""The option that gives each parameter of the core: how an InputError names it on the command line."""
 
 _json_errors = contextvars.ContextVar("json_errors", default=False)  # the running command has --json
 
@@ -143,6 +151,11 @@ def fail_write(message: str) -> NoReturn:
     raise typer.Exit(EXIT_OUTPUT)
 
 
+def option(parameter: str) -> str:
+    """The command line's spelling of a parameter of the core (:data:`OPTIONS`)."""
+    return OPTIONS.get(parameter, parameter)
+
+
 def load(path: Path, overrides: list[str] | None) -> Case:
     """Load and validate the case file ``path`` with its ``--set`` overrides."""
     return load_case(path, overrides or ())
@@ -165,6 +178,8 @@ def command(name: str | None = None, **options: object) -> Callable[[F], F]:
                     return func(*args, **kwargs)
             except typer.Exit:
                 raise
+            except InputError as exc:
+                fail(exc.spelled(option), EXIT_INVALID)
             except (CaseError, OutputError) as exc:
                 fail(str(exc), EXIT_INVALID)
             except SolverError as exc:
@@ -227,7 +242,8 @@ def modes(
     from rotorsweep.h5io import check_output_file
     from rotorsweep.modal import modal_analysis, summary
     from rotorsweep.model import build_model
-    from rotorsweep.modes_io import modes_table, write_modes
+    from rotorsweep.modes_io import write_modes
+    from rotorsweep.report import modes_table
 
     loaded = load(case, overrides)
     check_output_file(output, [case])
@@ -405,14 +421,15 @@ def sweep(
     overrides: SetOption = None,
 ) -> None:
     """Parameter study: one run file per point and summary.csv/.h5 in DIR; a rerun skips finished points."""
-    from rotorsweep.executors import open_runner, progress_bar
+    from rotorsweep.executors import open_runner
     from rotorsweep.h5io import check_output_dir
+    from rotorsweep.report import study_progress
     from rotorsweep.sweep import build_study, describe, run_sweep
 
     study = build_study(case, vary, zipped, overrides or ())
     check_output_dir(output, [case])
     try:
-        with open_runner(jobs, scheduler) as runner, progress_bar("sweep", len(study.points), quiet) as progress:
+        with open_runner(jobs, scheduler) as runner, study_progress("sweep", len(study.points), quiet) as progress:
             result = run_sweep(study, output, runner, progress)
     except KeyboardInterrupt:
         fail(study_interrupted_message(output / "summary.csv"), EXIT_INTERRUPTED)
@@ -457,13 +474,14 @@ def boundary(
 ) -> None:
     """Stability boundary: per varied value, the smallest search value whose run passes critical speed K."""
     from rotorsweep.boundary import build_boundary, describe, run_boundary
-    from rotorsweep.executors import open_runner, progress_bar
+    from rotorsweep.executors import open_runner
     from rotorsweep.h5io import check_output_dir
+    from rotorsweep.report import study_progress
 
     study = build_boundary(case, critical, vary, search, tol, overrides or ())
     check_output_dir(output, [case])
     try:
-        with open_runner(jobs, scheduler) as runner, progress_bar("boundary", study.expected_runs, quiet) as bar:
+        with open_runner(jobs, scheduler) as runner, study_progress("boundary", study.expected_runs, quiet) as bar:
             result = run_boundary(study, output, runner, bar)
     except KeyboardInterrupt:
         fail("interrupted; the finished runs are kept: rerun to resume", EXIT_INTERRUPTED)

@@ -1,5 +1,9 @@
 """Exceptions that rotorsweep raises for problems the user can act on."""
 
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+
 
 class RotorsweepError(Exception):
     """Base class of every error rotorsweep reports to the user as a message, not a traceback."""
@@ -7,6 +11,30 @@ class RotorsweepError(Exception):
 
 class CaseError(RotorsweepError):
     """The case file, a ``--set`` override or a case dictionary is invalid; the message names the key."""
+
+
+class InputError(CaseError):
+    """A parameter of a call was given a value that is not allowed.
+
+    ``parameter`` is the name of the Python parameter (``node``, ``jobs``, ``overrides``), ``value``
+    the value as shown, ``allowed`` what is allowed instead: ``NAME VALUE: ALLOWED``.  Without a value
+    (None) ``allowed`` is said of the parameter as a whole: ``NAME ALLOWED``.  ``allowed`` may name
+    the ``related`` parameters as ``{name}``; :meth:`spelled` writes every name as a caller spells
+    it (the CLI: as its option), ``str()`` as the parameter name.
+    """
+
+    def __init__(self, parameter: str, value: object, allowed: str, related: Sequence[str] = ()) -> None:
+        self.parameter, self.value, self.allowed, self.related = parameter, value, allowed, tuple(related)
+        super().__init__(self.spelled(str))
+
+    def spelled(self, spelling: Callable[[str], str]) -> str:
+        """The message with every parameter named by ``spelling(parameter)``."""
+        allowed = self.allowed
+        for name in self.related:
+            allowed = allowed.replace(f"{{{name}}}", spelling(name))
+        if self.value is None:
+            return f"{spelling(self.parameter)} {allowed}"
+        return f"{spelling(self.parameter)} {self.value}: {allowed}"
 
 
 class SolverError(RotorsweepError):

@@ -28,11 +28,8 @@ from multiprocessing import connection
 from multiprocessing.connection import Connection
 from typing import Any
 
-from rich.console import Console
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
-
 from . import interrupts, use_single_threaded_blas
-from .errors import CaseError
+from .errors import InputError
 
 DASK_INSTALL = "pip install 'rotorsweep[dask]'"
 CONNECT_TIMEOUT = 10.0  # s, to reach a Dask scheduler and hear its greeting
@@ -309,7 +306,7 @@ def _distributed():
     try:
         import distributed
     except ImportError:
-        raise CaseError(f"--scheduler needs Dask distributed, which is not installed: {DASK_INSTALL}") from None
+        raise InputError("scheduler", None, f"needs Dask distributed, which is not installed: {DASK_INSTALL}") from None
     return distributed
 
 
@@ -320,7 +317,7 @@ def _host_port(address: str) -> tuple[str, int] | None:
         return None
     host, _, port = rest.rpartition(":")
     if not host or not port.isdigit():
-        raise CaseError(f"--scheduler {address}: expected tcp://HOST:PORT, e.g. tcp://127.0.0.1:8786")
+        raise InputError("scheduler", address, "expected tcp://HOST:PORT, e.g. tcp://127.0.0.1:8786")
     return host.strip("[]"), int(port)
 
 
@@ -330,7 +327,7 @@ def greeting_size(prelude: bytes) -> int:
 
 
 def probe_scheduler(address: str, timeout: float | None = None) -> None:
-    """Raise CaseError unless a Dask scheduler greets a TCP connection to ``address`` within ``timeout`` s.
+    """Raise InputError unless a Dask scheduler greets a TCP connection to ``address`` within ``timeout`` s.
 
     A Dask scheduler speaks first (its handshake, a few hundred bytes announced by an 8-byte
     length), so a silent service (an HTTP server) or one that sends anything else is told
@@ -341,7 +338,6 @@ def probe_scheduler(address: str, timeout: float | None = None) -> None:
     if target is None:
         return
     timeout = CONNECT_TIMEOUT if timeout is None else timeout
-    where = f"--scheduler {address}"
     deadline = time.monotonic() + timeout
     try:
         with socket.create_connection(target, timeout=timeout) as sock:
@@ -350,14 +346,15 @@ def probe_scheduler(address: str, timeout: float | None = None) -> None:
                 sock.settimeout(max(deadline - time.monotonic(), 0.001))
                 data = sock.recv(8 - len(prelude))
                 if not data:
-                    raise CaseError(f"{where}: the service there closed the connection; it is not a Dask scheduler")
+                    closed = "the service there closed the connection; it is not a Dask scheduler"
+                    raise InputError("scheduler", address, closed)
                 prelude += data
     except TimeoutError:
-        raise CaseError(f"{where}: no Dask scheduler answered within {timeout:g} s") from None
+        raise InputError("scheduler", address, f"no Dask scheduler answered within {timeout:g} s") from None
     except OSError as exc:
-        raise CaseError(f"{where}: cannot connect ({exc.strerror or exc})") from None
+        raise InputError("scheduler", address, f"cannot connect ({exc.strerror or exc})") from None
     if not 0 < greeting_size(prelude) <= GREETING_LIMIT:
-        raise CaseError(f"{where}: the service there is not a Dask scheduler (it sent {prelude!r})")
+        raise InputError("scheduler", address, f"the service there is not a Dask scheduler (it sent {prelude!r})")
 
 
 def dask_runner(address: str) -> Runner:
@@ -367,7 +364,7 @@ def dask_runner(address: str) -> Runner:
     try:
         client = distributed.Client(address, timeout=CONNECT_TIMEOUT)  # the default client of distributed.wait
     except Exception as exc:  # distributed raises many kinds: each means no usable scheduler there
-        raise CaseError(f"--scheduler {address}: cannot connect to a Dask scheduler there ({exc})") from None
+        raise InputError("scheduler", address, f"cannot connect to a Dask scheduler there ({exc})") from None
 
     def shutdown(pending: list) -> None:
         client.cancel(pending)
@@ -384,38 +381,12 @@ def dask_runner(address: str) -> Runner:
 def open_runner(jobs: int | None = None, scheduler: str | None = None) -> Iterator[Runner]:
     """A Dask runner on ``scheduler`` (``tcp://host:port``), else a local pool of ``jobs`` (default: all cores)."""
     if scheduler is not None and jobs is not None:
-        raise CaseError("give --jobs (local processes) or --scheduler (a Dask cluster), not both")
+        raise InputError("jobs", jobs, "give {jobs} (local processes) or {scheduler} (a Dask cluster), not both",
+                         ("jobs", "scheduler"))
     if jobs is not None and jobs < 1:
-        raise CaseError(f"--jobs {jobs} is not allowed: expected an integer >= 1")
+        raise InputError("jobs", jobs, "expected an integer >= 1")
     runner = dask_runner(scheduler) if scheduler is not None else local_runner(jobs or os.cpu_count() or 1)
     try:
         yield runner
     finally:
         runner.close()
-
-
-ProgressCallback = Callable[[int, int], None]  # (tasks done, tasks expected in all)
-
-
-@contextlib.contextmanager
-def progress_bar(label: str, total: int, quiet: bool = False) -> Iterator[ProgressCallback | None]:
-    """A rich progress bar on stderr over tasks; yields its ``(done, total)`` callback, or None (quiet, no terminal)."""
-    console = Console(stderr=True)
-    if quiet or not console.is_terminal:
-        yield None
-        return
-    columns = (
-        TextColumn(f"[bold]{label}"),
-        BarColumn(),
-        MofNCompleteColumn(),
-        TimeElapsedColumn(),
-        TextColumn("eta"),
-        TimeRemainingColumn(),
-    )
-    with Progress(*columns, console=console) as bar:
-        task = bar.add_task(label, total=total)
-
-        def update(done: int, expected: int) -> None:
-            bar.update(task, completed=done, total=expected)
-
-        yield update

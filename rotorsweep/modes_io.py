@@ -1,4 +1,4 @@
-"""Modal results on disk (``modes.h5``) and on the console (the ``rotorsweep modes`` table).
+"""Modal results on disk (``modes.h5``); the ``rotorsweep modes`` table is in ``report``.
 
 File layout (every dataset has a ``units`` attribute and named dimensions, netCDF-readable:
 ``xarray.open_dataset(path, engine="h5netcdf", group="campbell")``; mode shapes are (..., node,
@@ -23,7 +23,6 @@ from pathlib import Path
 
 import h5py
 import numpy as np
-from rich.table import Table
 
 from .case import Case, case_to_toml
 from .fem import DOFS_PER_NODE
@@ -122,24 +121,3 @@ def read_modes(path: str | Path) -> ModalAnalysis:
                 mode_shape=_read_shape(s, "mode_shape"),
             ),
         )
-
-
-def modes_table(result: ModalAnalysis) -> Table:
-    """Critical speeds with their whirl, the branch's frequency at rest, damping ratio and log decrement."""
-    s = result.critical_speeds
-    top = result.campbell.speed.max()
-    table = Table(title=f"Critical speeds (1X crossings) up to {top:.6g} rad/s")
-    headers = ("#", "whirl", "speed (rad/s)", "speed (rpm)", "at rest (rad/s)", "damping ratio (1)", "log dec (1)")
-    for header in headers:
-        table.add_column(header, justify="left" if header == "whirl" else "right")
-    table.caption = "at rest: damped natural frequency of the same branch at zero speed"
-    if not s.speed.size:
-        table.caption = f"no branch crosses omega = Omega below {top:.6g} rad/s"
-    names = {1: "forward", -1: "backward", 0: "planar"}
-    rows = zip(s.speed, s.whirl, s.rest_frequency, s.damping_ratio, s.log_decrement)
-    for i, (speed, whirl, rest, zeta, delta) in enumerate(rows, start=1):
-        table.add_row(
-            str(i), names[int(whirl)], f"{speed:.2f}", f"{speed * RPM_PER_RAD_S:.0f}", f"{rest:.2f}", f"{zeta:.4g}",
-            f"{delta:.4g}",
-        )
-    return table

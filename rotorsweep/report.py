@@ -1,4 +1,8 @@
-"""Terminal presentation of run-ups: the progress bar and the verdict table (rich)."""
+"""Everything rotorsweep prints on a terminal (rich): progress bars, the verdict and modes tables.
+
+The core reports progress through a :class:`~rotorsweep.progress.ProgressCallback`; the bars here
+are such callbacks, and None where they would show nothing (quiet, or stderr not a terminal).
+"""
 
 from __future__ import annotations
 
@@ -9,10 +13,12 @@ from dataclasses import dataclass
 
 from rich import box
 from rich.console import Console
-from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 from rich.table import Table
 from rich.text import Text
 
+from .modal import ModalAnalysis
+from .progress import ProgressCallback
 from .readers import case_title, shorten
 from .results import RunFile
 from .verdict import Verdict
@@ -23,10 +29,10 @@ MESSAGE_LIMIT = 500
 
 
 @contextlib.contextmanager
-def run_progress(duration: float, enabled: bool = True) -> Iterator:
-    """A progress bar on stderr over simulated time; yields the ``(t, speed, passed)`` callback.
+def run_progress(duration: float, enabled: bool = True) -> Iterator[ProgressCallback | None]:
+    """A progress bar on stderr over a run-up's simulated time, with its spin speed and criticals passed.
 
-    Disabled (the callback does nothing) when ``enabled`` is false or stderr is not a terminal.
+    None (no bar) when ``enabled`` is false or stderr is not a terminal.
     """
     console = Console(stderr=True)
     if not (enabled and console.is_terminal):
@@ -43,8 +49,32 @@ def run_progress(duration: float, enabled: bool = True) -> Iterator:
     with Progress(*columns, console=console, transient=False) as bar:
         task = bar.add_task("run", total=duration, speed=0.0, passed=0)
 
-        def update(t: float, speed: float, passed: int) -> None:
-            bar.update(task, completed=t, speed=speed, passed=passed)
+        def update(t: float, total: float, /, speed: float = 0.0, passed: float = 0) -> None:
+            bar.update(task, completed=t, total=total, speed=speed, passed=int(passed))
+
+        yield update
+
+
+@contextlib.contextmanager
+def study_progress(label: str, total: int, quiet: bool = False) -> Iterator[ProgressCallback | None]:
+    """A progress bar on stderr over a study's runs; None when ``quiet`` or stderr is not a terminal."""
+    console = Console(stderr=True)
+    if quiet or not console.is_terminal:
+        yield None
+        return
+    columns = (
+        TextColumn(f"[bold]{label}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeElapsedColumn(),
+        TextColumn("eta"),
+        TimeRemainingColumn(),
+    )
+    with Progress(*columns, console=console) as bar:
+        task = bar.add_task(label, total=total)
+
+        def update(done: float, expected: float, /) -> None:
+            bar.update(task, completed=done, total=expected)
 
         yield update
 
@@ -147,3 +177,24 @@ def show_run(run: RunFile, console: Console, all_columns: bool = False) -> None:
 
 def _fmt(value: float, spec: str) -> str:
     return format(value, spec) if math.isfinite(value) else "-"
+
+
+def modes_table(result: ModalAnalysis) -> Table:
+    """Critical speeds with their whirl, the branch's frequency at rest, damping ratio and log decrement."""
+    s = result.critical_speeds
+    top = result.campbell.speed.max()
+    table = Table(title=f"Critical speeds (1X crossings) up to {top:.6g} rad/s")
+    headers = ("#", "whirl", "speed (rad/s)", "speed (rpm)", "at rest (rad/s)", "damping ratio (1)", "log dec (1)")
+    for header in headers:
+        table.add_column(header, justify="left" if header == "whirl" else "right")
+    table.caption = "at rest: damped natural frequency of the same branch at zero speed"
+    if not s.speed.size:
+        table.caption = f"no branch crosses omega = Omega below {top:.6g} rad/s"
+    names = {1: "forward", -1: "backward", 0: "planar"}
+    rows = zip(s.speed, s.whirl, s.rest_frequency, s.damping_ratio, s.log_decrement, strict=True)
+    for i, (speed, whirl, rest, zeta, delta) in enumerate(rows, start=1):
+        table.add_row(
+            str(i), names[int(whirl)], f"{speed:.2f}", f"{speed * RPM_PER_RAD_S:.0f}", f"{rest:.2f}", f"{zeta:.4g}",
+            f"{delta:.4g}",
+        )
+    return table

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -16,13 +15,12 @@ from .fem import DOFS_PER_NODE, PHI, THETA, U, V
 from .h5io import atomic_h5, string_attr
 from .model import Bearings
 from .plan import RunPlan, plan_run
+from .progress import ProgressCallback
 from .reduction import ResidualResponse
 from .response import balance_ahead
 from .results import RunWriter
 from .transient import Chunk, RunupProblem, integrate
 from .verdict import PassageTracker, SteadyBalance, Verdict, judge
-
-Progress = Callable[[float, float, int], None]  # (simulated time s, spin speed rad/s, criticals passed)
 
 
 @dataclass
@@ -96,7 +94,7 @@ class Sampler:
 
 
 def run_case(
-    case: Case, output: str | Path, progress: Progress | None = None, plan: RunPlan | None = None
+    case: Case, output: str | Path, progress: ProgressCallback | None = None, plan: RunPlan | None = None
 ) -> RunSummary:
     """Run the case's run-up (planned by :func:`plan_run` unless ``plan`` is given) and write ``output``;
     the file always exists afterwards.
@@ -145,7 +143,8 @@ def run_case(
                 for key in stats:
                     stats[key] += getattr(chunk, key)
                 if progress is not None:
-                    progress(float(chunk.t[-1]), float(values["spin/speed"][-1]), int(tracker.passed().sum()))
+                    speed, passed = float(values["spin/speed"][-1]), int(tracker.passed().sum())
+                    progress(float(chunk.t[-1]), duration, speed=speed, passed=passed)
         except SolverError as exc:
             outcome, message = "failed", str(exc)
         except KeyboardInterrupt:

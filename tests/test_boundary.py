@@ -20,13 +20,13 @@ from rotorsweep.boundary import (
     coefficient_units,
     find_threshold,
     parse_search,
-    passes_critical,
     polynomial_fit,
 )
 from rotorsweep.case import case_from_dict
 from rotorsweep.errors import CaseError
 from rotorsweep.modal import critical_speeds
 from rotorsweep.model import build_model
+from rotorsweep.study import PassageFigures, Row
 
 runner = CliRunner()
 
@@ -118,14 +118,20 @@ def test_a_failed_run_stops_the_search():
     assert math.isnan(search.threshold)
 
 
+def judged(*passages: tuple[int, int, bool]) -> Row:
+    """A completed run's row that judged ``(critical, direction, passed)`` passages."""
+    figures = {(k, d): PassageFigures(100.0 * k, passed, 1e-4, 10.0) for k, d, passed in passages}
+    return Row("stopped", passages=figures)
+
+
 def test_passing_means_the_numbered_critical_was_passed():
-    row = {"index": [2, 3], "direction": [1, 1], "passed": [True, False]}  # a run starting above the 1st critical
-    assert passes_critical(row, 2)
-    assert not passes_critical(row, 3)
-    assert not passes_critical(row, 1)  # not within reach
-    assert not passes_critical(row, 4)
-    tripped = {"index": [1, 2, 2, 1], "direction": [1, 1, -1, -1], "passed": [True, False, True, True]}
-    assert passes_critical(tripped, 1) and not passes_critical(tripped, 2)  # going up decides
+    row = judged((2, 1, True), (3, 1, False))  # a run starting above the 1st critical
+    assert row.passed_at(2)
+    assert not row.passed_at(3)
+    assert not row.passed_at(1)  # not within reach
+    assert not row.passed_at(4)
+    tripped = judged((1, 1, True), (2, 1, False), (2, -1, True), (1, -1, True))
+    assert tripped.passed_at(1) and not tripped.passed_at(2)  # going up decides
 
 
 # --- fits and parsing --------------------------------------------------------------------------

@@ -19,8 +19,9 @@ import pytest
 import tomli_w
 from typer.testing import CliRunner
 
-from rotorsweep import cli, executors, h5io, sweep
+from rotorsweep import cli, executors, h5io
 from rotorsweep.errors import OutputError, OutputWriteError
+from rotorsweep.study import NOT_STARTED, STUDY_LOCK, study_directory
 
 from conftest import tiny_rotor
 
@@ -240,7 +241,7 @@ def test_an_interrupted_sweep_marks_the_points_not_run_as_interrupted(tmp_path):
     assert [r["outcome"] for r in rows] == ["interrupted"] * 3
     assert rows[0]["file"] == "run.duration=60.h5"
     assert outcome(out / rows[0]["file"]) == "interrupted"
-    assert rows[1]["message"] == rows[2]["message"] == sweep.NOT_STARTED
+    assert rows[1]["message"] == rows[2]["message"] == NOT_STARTED
     assert not list(out.glob("*.part")) and not list(out.glob("*.lock"))
 
 
@@ -282,13 +283,13 @@ def test_a_second_writer_of_one_file_exits_2_and_leaves_the_first_alone(tmp_path
 
 def test_a_second_study_in_one_directory_exits_2_before_running(case_file, tmp_path):
     out = tmp_path / "out"
-    with sweep.study_directory(out):
+    with study_directory(out):
         result = invoke("sweep", case_file, "--vary", "unbalance.0.mass=1e-3", "-o", out, "--jobs", "1")
         assert result.exit_code == cli.EXIT_INVALID
         assert one_error_line(result.stderr) == (
             f"error: {out} is being written by pid {os.getpid()}; wait for it or write elsewhere"
         )
-        assert sorted(p.name for p in out.iterdir()) == [sweep.STUDY_LOCK]
+        assert sorted(p.name for p in out.iterdir()) == [STUDY_LOCK]
     assert list(out.iterdir()) == []
 
 

@@ -14,7 +14,7 @@ import tomli_w
 import xarray as xr
 from typer.testing import CliRunner
 
-from rotorsweep import cli, sweep
+from rotorsweep import cli, study, sweep
 from rotorsweep.case import case_from_dict
 from rotorsweep.errors import CaseError
 from rotorsweep.executors import open_runner
@@ -48,7 +48,7 @@ def invoke(*args):
 
 
 def test_vary_values_split_outside_toml_strings_arrays_and_tables():
-    variation = sweep.parse_vary('k = 1, 2.5e-3 ,"a,b",[1, 2],{x = 1, y = [2, 3]},\'c,"d\'')
+    variation = study.parse_vary('k = 1, 2.5e-3 ,"a,b",[1, 2],{x = 1, y = [2, 3]},\'c,"d\'')
     assert variation.key == "k"
     assert variation.texts == ("1", "2.5e-3", '"a,b"', "[1, 2]", "{x = 1, y = [2, 3]}", "'c,\"d'")
 
@@ -65,11 +65,11 @@ def test_vary_values_split_outside_toml_strings_arrays_and_tables():
 )
 def test_malformed_vary_is_rejected(text, fragment):
     with pytest.raises(CaseError, match=fragment):
-        sweep.parse_vary(text)
+        study.parse_vary(text)
 
 
 def test_grid_varies_the_last_key_fastest_and_zip_takes_values_in_step():
-    a, b = sweep.parse_vary("a=1,2"), sweep.parse_vary("b=x,y")
+    a, b = study.parse_vary("a=1,2"), study.parse_vary("b=x,y")
     assert sweep.assignments([a, b], zipped=False) == [
         (("a", "1"), ("b", "x")),
         (("a", "1"), ("b", "y")),
@@ -78,15 +78,15 @@ def test_grid_varies_the_last_key_fastest_and_zip_takes_values_in_step():
     ]
     assert sweep.assignments([a, b], zipped=True) == [(("a", "1"), ("b", "x")), (("a", "2"), ("b", "y"))]
     with pytest.raises(CaseError, match="a has 2, c has 3"):
-        sweep.assignments([a, sweep.parse_vary("c=1,2,3")], zipped=True)
-    with pytest.raises(CaseError, match="--vary a is given more than once"):
-        sweep.assignments([a, sweep.parse_vary("a=3")], zipped=False)
+        sweep.assignments([a, study.parse_vary("c=1,2,3")], zipped=True)
+    with pytest.raises(CaseError, match="vary a: given more than once; list all its values in one vary"):
+        sweep.assignments([a, study.parse_vary("a=3")], zipped=False)
 
 
 def test_file_names_are_filesystem_safe_canonical_and_bounded():
-    assert sweep.file_stem([("unbalance.0.mass", 6e-3)]) == "unbalance.0.mass=0.006"
-    assert sweep.file_stem([("a", 1), ("title", "x/y z")]) == "a=1__title=x_y_z"
-    long_a, long_b = sweep.file_stem([("title", "a" * 300)]), sweep.file_stem([("title", "a" * 301)])
+    assert study.file_stem([("unbalance.0.mass", 6e-3)]) == "unbalance.0.mass=0.006"
+    assert study.file_stem([("a", 1), ("title", "x/y z")]) == "a=1__title=x_y_z"
+    long_a, long_b = study.file_stem([("title", "a" * 300)]), study.file_stem([("title", "a" * 301)])
     assert len(long_a) <= 200 and long_a != long_b
 
 
@@ -102,14 +102,14 @@ def test_file_names_are_filesystem_safe_canonical_and_bounded():
     ],
 )
 def test_key_units_come_from_the_schema(key, unit):
-    assert sweep.key_unit(key) == unit
+    assert study.key_unit(key) == unit
 
 
 def test_column_names_carry_si_units():
-    assert sweep.column_name("final_speed", "rad/s") == "final_speed_rad_s"
-    assert sweep.column_name("drive.acceleration", "rad/s^2") == "drive.acceleration_rad_s2"
-    assert sweep.column_name("drive.torque", "N m") == "drive.torque_N_m"
-    assert sweep.column_name("shaft.elements", "1") == "shaft.elements"
+    assert study.column_name("final_speed", "rad/s") == "final_speed_rad_s"
+    assert study.column_name("drive.acceleration", "rad/s^2") == "drive.acceleration_rad_s2"
+    assert study.column_name("drive.torque", "N m") == "drive.torque_N_m"
+    assert study.column_name("shaft.elements", "1") == "shaft.elements"
 
 
 def test_every_point_is_validated_before_any_runs(case_file, tmp_path):
@@ -149,26 +149,26 @@ def test_a_point_that_raises_becomes_a_failed_row(monkeypatch, tmp_path):
     def broken(case, output):
         raise RuntimeError("disk full")
 
-    monkeypatch.setattr(sweep, "run_case", broken)
-    row = sweep.run_point(tomli_w.dumps(tiny_rotor()), str(tmp_path / "p.h5"))
-    assert row["outcome"] == "failed"
-    assert row["message"] == "RuntimeError: disk full"
-    assert row["file"] == ""
+    monkeypatch.setattr(study, "run_case", broken)
+    row = study.run_point(tomli_w.dumps(tiny_rotor()), str(tmp_path / "p.h5"))
+    assert row.outcome == "failed"
+    assert row.message == "RuntimeError: disk full"
+    assert row.file == ""
 
 
 def test_only_a_completed_run_of_the_same_case_is_reused(tmp_path):
     case = case_from_dict(tiny_rotor())
     path = tmp_path / "p.h5"
-    assert sweep.completed_row(path, case) is None  # no file yet
+    assert study.completed_row(path, case) is None  # no file yet
     run_case(case, path)
-    row = sweep.completed_row(path, case)
-    assert row["outcome"] == "passed" and row["index"] == [1] and row["file"] == "p.h5"
-    assert sweep.completed_row(path, case_from_dict(tiny_rotor(duration=0.25))) is None  # another case
+    row = study.completed_row(path, case)
+    assert row.outcome == "passed" and list(row.passages) == [(1, 1)] and row.file == "p.h5"
+    assert study.completed_row(path, case_from_dict(tiny_rotor(duration=0.25))) is None  # another case
     with h5py.File(path, "r+") as f:
         f.attrs["outcome"] = "interrupted"
-    assert sweep.completed_row(path, case) is None
+    assert study.completed_row(path, case) is None
     path.write_bytes(path.read_bytes()[:200])  # truncated: not an HDF5 file any more
-    assert sweep.completed_row(path, case) is None
+    assert study.completed_row(path, case) is None
 
 
 # --- sweeps through the executors --------------------------------------------------------------
