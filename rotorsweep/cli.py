@@ -373,13 +373,13 @@ def plot(
     ),
 ) -> None:
     """Plot the paper's figures from result files (examples in docs/gallery.md); needs the plot extra."""
+    from rotorsweep.figures import plot_files
     from rotorsweep.h5io import check_output_file
     from rotorsweep.plots import parse_window, save
-    from rotorsweep.plots import plot as draw
 
     check_output_file(output, files)
     span = parse_window(window) if window is not None else None
-    figure = draw(files, kind, node=node, dof=dof, rpm=rpm, envelope=envelope, window=span)
+    figure = plot_files(files, kind, node=node, dof=dof, rpm=rpm, envelope=envelope, window=span)
     save(figure, output)
     typer.echo(f"wrote {output}")
 

@@ -1,35 +1,36 @@
-"""The paper's figures from rotorsweep result files (``rotorsweep plot``); needs the ``plot`` extra.
+"""The paper's figures from rotorsweep results (``rotorsweep plot``); needs the ``plot`` extra.
 
-Every ``plot_*`` function returns a matplotlib Figure; :func:`save` writes it as PNG, PDF or SVG.
+Every ``plot_*`` function takes a result object, as the readers give it (``read_modes``,
+``read_response``, ``readers.read_spin``, ``waterfall.read_history``...) or as computed, and an
+optional ``ax`` to draw into (a pair of axes where the figure has two); it returns the Figure.
+Without ``ax`` it makes a figure, titled by the case.  :func:`save` writes it as PNG, PDF or SVG.
 matplotlib is imported on first use (with the Agg backend when there is no display), so the rest
-of rotorsweep works without it.  Kinds that accept several run files (``time``, ``spin``,
-``orbit``) overlay one line per file, labelled by the case keys whose values differ.
+of rotorsweep works without it.  The run plots (``time``, ``spin``, ``orbit``) take one run or
+several, overlaid one line per run, labelled by the case keys whose values differ.  Which reader
+serves each kind of ``rotorsweep plot``: :mod:`rotorsweep.figures`.
 """
 
 from __future__ import annotations
 
-import inspect
 import json
 import os
 import sys
 import tomllib
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING, TypeVar
 
 import numpy as np
 
-from .errors import CaseError
+from .errors import CaseError, InputError
 from .fem import DOFS_PER_NODE, U, V
-from .h5io import as_array, read_string_attr
-from .modes_io import RPM_PER_RAD_S, read_modes
-from .readers import FileKindError, case_title, open_result, peek_kind, require_samples
-from .waterfall import (
-    ORDERS,
-    read_signal,
-    read_waterfall,
-    waterfall_from_run,
-    waterfall_source,
-)
+from .modal import ModalAnalysis
+from .modes_io import RPM_PER_RAD_S
+from .readers import BoundaryTable, SpinHistory, TorqueHistory, case_title
+from .waterfall import ORDERS, NodeHistory, Waterfall
+
+if TYPE_CHECKING:
+    from .response_io import ResponseFile
 
 OKABE_ITO = ("#0072B2", "#D55E00", "#009E73", "#E69F00", "#CC79A7", "#56B4E9", "#000000", "#F0E442")
 """Colour-blind-safe line colours (Okabe & Ito), in the order they are used."""
@@ -41,7 +42,11 @@ FORMATS = (".png", ".pdf", ".svg")
 SYMBOL = {"u": "u", "v": "v", "phi": "φ", "theta": "θ", "whirl": "whirl"}
 DISPLAY = {"m": ("mm", 1e3), "rad": ("mrad", 1e3)}
 """Plotted unit and factor for each SI unit of a response."""
-Paths = str | Path | Sequence[str | Path]
+T = TypeVar("T")
+
+
+class NothingToPlot(CaseError):
+    """The result holds nothing that its figure draws (no forward critical speed, no threshold)."""
 
 
 def _pyplot():
@@ -61,27 +66,27 @@ def _pyplot():
 
 
 def parse_window(text: str) -> tuple[float | None, float | None]:
-    """``"T0:T1"`` (s; either end may be empty) as ``(t0, t1)``; CaseError naming ``--window``."""
+    """``"T0:T1"`` (s; either end may be empty) as ``(t0, t1)``; InputError naming ``window``."""
     parts = text.split(":")
     try:
         if len(parts) != 2:
             raise ValueError
         t0, t1 = (float(p) if p.strip() else None for p in parts)
     except ValueError:
-        raise CaseError(f"--window {text!r}: expected T0:T1 in s, e.g. 5.8:6.2 or 10:") from None
+        raise InputError("window", repr(text), "expected T0:T1 in s, e.g. 5.8:6.2 or 10:") from None
     if t0 is not None and t1 is not None and t1 <= t0:
-        raise CaseError(f"--window {text!r}: T1 must be greater than T0")
+        raise InputError("window", repr(text), "T1 must be greater than T0")
     return t0, t1
 
 
 def window_slice(time: np.ndarray, window: tuple[float | None, float | None] | None) -> slice:
-    """The samples of ``time`` (s, ascending) inside ``window`` (inclusive); CaseError if there are none."""
+    """The samples of ``time`` (s, ascending) inside ``window`` (inclusive); InputError if there are none."""
     t0, t1 = window or (None, None)
     start = 0 if t0 is None else int(np.searchsorted(time, t0, side="left"))
     stop = time.size if t1 is None else int(np.searchsorted(time, t1, side="right"))
     if stop <= start:
         given = ":".join("" if t is None else f"{t:g}" for t in (t0, t1))
-        raise CaseError(f"--window {given}: no samples (the run covers {time[0]:g} to {time[-1]:g} s)")
+        raise InputError("window", given, f"no samples (the run covers {time[0]:g} to {time[-1]:g} s)")
     return slice(start, stop)
 
 
@@ -141,27 +146,17 @@ def branch_segments(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     return np.stack([points[:-1], points[1:]], axis=2)
 
 
-# --- file access -------------------------------------------------------------------------------
-
-
-def _paths(files: Paths) -> list[Path]:
-    return [Path(files)] if isinstance(files, str | Path) else [Path(f) for f in files]
-
-
-def _case(path: Path, kind: str) -> str:
-    """The case TOML of the rotorsweep file ``path`` of ``kind``; FileKindError if it is not TOML."""
-    with open_result(path, kind) as f:
-        case = read_string_attr(f, "case")
-    try:
-        tomllib.loads(case)
-    except tomllib.TOMLDecodeError:
-        raise FileKindError(f"{path}: damaged {kind} file: its 'case' attribute is not TOML") from None
-    return case
+# --- titles, labels, axes ----------------------------------------------------------------------
 
 
 def plain(text: str) -> str:
     """``text`` drawn as written: its ``$`` escaped, so matplotlib does not read it as mathtext."""
     return text.replace("$", r"\$")
+
+
+def title_of(case: str) -> str:
+    """The figure title of a case TOML: its title, shortened, mathtext escaped."""
+    return plain(case_title(case))
 
 
 def _title(cases: Sequence[str]) -> str:
@@ -170,23 +165,17 @@ def _title(cases: Sequence[str]) -> str:
     return plain(titles.pop()) if len(titles) == 1 else ""
 
 
-def _labels(paths: Sequence[Path]) -> tuple[str, list[str | None]]:
-    """Title and one legend label per run file (None for a single file)."""
-    cases = [_case(p, "run") for p in paths]
-    labels = case_labels(cases, [p.name for p in paths]) if len(paths) > 1 else [None]
+def _runs(runs: T | Sequence[T]) -> list[T]:
+    """One run, or several to overlay, as a list."""
+    return list(runs) if isinstance(runs, Sequence) else [runs]
+
+
+def _labels(runs: Sequence[NodeHistory | SpinHistory]) -> tuple[str, list[str | None]]:
+    """Title and one legend label per run (None for a single run)."""
+    cases = [run.case for run in runs]
+    names = [Path(run.source).name for run in runs]
+    labels = case_labels(cases, names) if len(runs) > 1 else [None]
     return _title(cases), [None if label is None else plain(label) for label in labels]
-
-
-def _spin(path: Path) -> tuple[np.ndarray, ...]:
-    """Time (s), spin angle (rad) and speed (rad/s), forward critical speeds (rad/s), captured index and speed."""
-    with open_result(path, "run") as f:
-        require_samples(f, path)
-        time, angle, speed = (as_array(f[name]) for name in ("time", "spin/angle", "spin/speed"))
-        judged = as_array(f["verdict/critical_speed"]) if "verdict" in f else np.empty(0)
-        forward = judged if judged.size else as_array(f["critical_speeds/forward"])
-        captured = int(f["verdict"].attrs["captured_index"]) if "verdict" in f else 0
-        at = float(f["verdict"].attrs["captured_speed"]) if captured else np.nan
-    return time, angle, speed, forward, captured, at
 
 
 def _response_units(dof: str) -> tuple[str, float]:
@@ -195,9 +184,6 @@ def _response_units(dof: str) -> tuple[str, float]:
 
 def _speed_units(rpm: bool) -> tuple[str, float]:
     return ("rpm", RPM_PER_RAD_S) if rpm else ("rad/s", 1.0)
-
-
-# --- figures -----------------------------------------------------------------------------------
 
 
 def _figure(title: str, rows: int = 1):
@@ -212,28 +198,37 @@ def _figure(title: str, rows: int = 1):
     return fig, axes
 
 
+def _axes(ax, title: str, rows: int = 1) -> tuple:
+    """The axes to draw into: ``ax`` as given (one, or a sequence of ``rows``), else those of a new figure."""
+    if ax is None:
+        return tuple(_figure(title, rows)[1])
+    return tuple(ax) if rows > 1 else (ax,)
+
+
 def _legend(ax, labels: Sequence[str | None]) -> None:
     if labels[0] is not None:
         ax.legend(fontsize="small")
 
 
-def plot_time(
-    files: Paths, node: int = 1, dof: str = "u", envelope: bool = False, window: tuple | None = None
-):
-    """A node's ``dof`` (u, v, phi, theta) against time (Figs 9-14); ``envelope``: local maxima only (Figs 17-30).
+# --- figures -----------------------------------------------------------------------------------
 
-    ``window`` is ``(t0, t1)`` in s, either end None for open.
+
+def plot_time(runs: NodeHistory | Sequence[NodeHistory], envelope: bool = False, window: tuple | None = None,
+              ax=None):
+    """A node's u, v, phi or theta against time (Figs 9-14); ``envelope``: local maxima only (Figs 17-30).
+
+    ``window`` is ``(t0, t1)`` in s, either end None for open.  Every run shows the same node and dof.
     """
+    runs = _runs(runs)
+    node, dof = runs[0].node, runs[0].dof
     if dof == "whirl":
-        raise CaseError("--dof whirl: --kind time plots one of u, v, phi, theta")
-    paths = _paths(files)
-    title, labels = _labels(paths)
+        raise InputError("dof", "whirl", "a time plot shows one of u, v, phi, theta")
+    title, labels = _labels(runs)
     unit, factor = _response_units(dof)
-    fig, (ax,) = _figure(title)
-    for path, label in zip(paths, labels):
-        time, _, signal = read_signal(path, node, dof)
-        part = window_slice(time, window)
-        t, y = time[part], signal[part] * factor
+    (ax,) = _axes(ax, title)
+    for run, label in zip(runs, labels, strict=True):
+        part = window_slice(run.time, window)
+        t, y = run.time[part], run.values[part] * factor
         if envelope:
             peaks = local_maxima(y)
             t, y = t[peaks], y[peaks]
@@ -241,27 +236,28 @@ def plot_time(
     ax.set_xlabel("time (s)")
     ax.set_ylabel(f"{'maxima of ' if envelope else ''}{SYMBOL[dof]} at node {node} ({unit})")
     _legend(ax, labels)
-    return fig
+    return ax.figure
 
 
-def plot_spin(files: Paths, rpm: bool = False, window: tuple | None = None):
-    """Spin angle and spin speed against time (Figs 15-16, 19-20) with the critical speeds and any capture."""
-    paths = _paths(files)
-    title, labels = _labels(paths)
+def plot_spin(runs: SpinHistory | Sequence[SpinHistory], rpm: bool = False, window: tuple | None = None, ax=None):
+    """Spin angle and spin speed against time (Figs 15-16, 19-20) with the critical speeds and any capture.
+
+    ``ax`` is an optional pair of axes (angle, speed).
+    """
+    runs = _runs(runs)
+    title, labels = _labels(runs)
     unit, factor = _speed_units(rpm)
-    fig, (angle_ax, speed_ax) = _figure(title, rows=2)
-    criticals: set[tuple[int, float]] = set()  # (number, speed) of every file's forward critical speeds
+    angle_ax, speed_ax = _axes(ax, title, rows=2)
+    criticals: set[tuple[int, float]] = set()  # (number, speed) of every run's forward critical speeds
     labelled = False
-    for path, label in zip(paths, labels):
-        time, angle, speed, forward, captured, at = _spin(path)
-        part = window_slice(time, window)
-        at *= factor
-        criticals.update(enumerate(forward.tolist(), start=1))
-        if captured:
-            capture = f"captured at critical {captured} ({at:.1f} {unit})"
+    for run, label in zip(runs, labels, strict=True):
+        part = window_slice(run.time, window)
+        criticals.update(enumerate(run.criticals.tolist(), start=1))
+        if run.captured_index:
+            capture = f"captured at critical {run.captured_index} ({run.captured_speed * factor:.1f} {unit})"
             label = capture if label is None else f"{label}: {capture}"
-        angle_ax.plot(time[part], angle[part], label=label)
-        speed_ax.plot(time[part], speed[part] * factor, label=label)
+        angle_ax.plot(run.time[part], run.angle[part], label=label)
+        speed_ax.plot(run.time[part], run.speed[part] * factor, label=label)
         labelled = labelled or label is not None
     for number in sorted({number for number, _ in criticals}):
         speeds = sorted(critical * factor for n, critical in criticals if n == number)  # one per distinct rotor
@@ -277,38 +273,40 @@ def plot_spin(files: Paths, rpm: bool = False, window: tuple | None = None):
     speed_ax.set_xlabel("time (s)")
     if labelled:
         speed_ax.legend(fontsize="small")
-    return fig
+    return speed_ax.figure
 
 
-def plot_orbit(files: Paths, node: int = 1, window: tuple | None = None):
-    """The x-y orbit (u, v) of a node over a time window, equal aspect."""
-    paths = _paths(files)
-    title, labels = _labels(paths)
+def plot_orbit(runs: NodeHistory | Sequence[NodeHistory], window: tuple | None = None, ax=None):
+    """The x-y orbit (u, v) of a node over a time window, equal aspect; the runs' whirl of one node."""
+    runs = _runs(runs)
+    node = runs[0].node
+    if runs[0].dof != "whirl":
+        raise InputError("dof", runs[0].dof, "an orbit shows the whirl u + i v of a node")
+    title, labels = _labels(runs)
     unit, factor = DISPLAY["m"]
-    fig, (ax,) = _figure(title)
+    (ax,) = _axes(ax, title)
     spans = []
-    for path, label in zip(paths, labels):
-        time, _, whirl = read_signal(path, node, "whirl")
-        part = window_slice(time, window)
-        ax.plot(whirl[part].real * factor, whirl[part].imag * factor, lw=0.6, label=label)
-        spans += [time[part][0], time[part][-1]]
+    for run, label in zip(runs, labels, strict=True):
+        part = window_slice(run.time, window)
+        ax.plot(run.values[part].real * factor, run.values[part].imag * factor, lw=0.6, label=label)
+        spans += [run.time[part][0], run.time[part][-1]]
     ax.set_title(f"orbit of node {node}, t = {min(spans):g} to {max(spans):g} s", fontsize="medium")
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel(f"u at node {node} ({unit})")
     ax.set_ylabel(f"v at node {node} ({unit})")
     _legend(ax, labels)
-    return fig
+    return ax.figure
 
 
-def plot_campbell(file: str | Path, rpm: bool = False):
+def plot_campbell(modal: ModalAnalysis, rpm: bool = False, title: str = "", ax=None):
     """Campbell diagram: whirl branches coloured by damping ratio, 1X and 2X lines, critical speeds marked."""
-    modal = read_modes(file)
-    fig, (ax,) = _figure(_title([_case(Path(file), "modes")]))
     from matplotlib.cm import ScalarMappable
     from matplotlib.collections import LineCollection
     from matplotlib.colors import Normalize
     from matplotlib.lines import Line2D
 
+    (ax,) = _axes(ax, title)
+    fig = ax.figure
     unit, factor = _speed_units(rpm)
     c, s = modal.campbell, modal.critical_speeds
     x, y = c.speed * factor, c.frequency * factor
@@ -323,7 +321,7 @@ def plot_campbell(file: str | Path, rpm: bool = False):
             lines.set_array(zeta[chosen])
             ax.add_collection(lines)
     fig.colorbar(ScalarMappable(norm, COLORMAP), ax=ax, label="damping ratio ζ (1)")
-    for order, color in zip(ORDERS, ("black", GREY)):
+    for order, color in zip(ORDERS, ("black", GREY), strict=True):
         ax.plot(x, order * x, color=color, lw=1, label=f"{order}X")
     ax.plot(s.forward * factor, s.forward * factor, "o", color="black", label="forward critical speeds")
     ax.plot(s.backward * factor, s.backward * factor, "o", mfc="white", color="black",
@@ -343,14 +341,13 @@ def plot_campbell(file: str | Path, rpm: bool = False):
     return fig
 
 
-def plot_modes(file: str | Path):
+def plot_modes(modal: ModalAnalysis, title: str = "", ax=None):
     """Deformed centreline of the mode shape at each forward critical speed against z (Figs 6-8)."""
-    modal = read_modes(file)
     s = modal.critical_speeds
     forward = np.flatnonzero(s.whirl > 0)
     if not forward.size:
-        raise CaseError(f"{file}: no forward critical speed up to the Campbell diagram's top speed")
-    fig, (ax,) = _figure(_title([_case(Path(file), "modes")]))
+        raise NothingToPlot("no forward critical speed up to the Campbell diagram's top speed")
+    (ax,) = _axes(ax, title)
     for number, index in enumerate(forward, start=1):
         ax.plot(modal.z, centreline(s.mode_shape[index]), marker="o", ms=3,
                 label=f"critical {number} ({s.speed[index]:.1f} rad/s)")
@@ -358,28 +355,18 @@ def plot_modes(file: str | Path):
     ax.set_xlabel("axial position z (m)")
     ax.set_ylabel("normalised deflection (1)")
     ax.legend(fontsize="small")
-    return fig
+    return ax.figure
 
 
-def plot_waterfall(file: str | Path, node: int | None = None, dof: str | None = None, rpm: bool = False):
+def plot_waterfall(result: Waterfall, node: int, dof: str, rpm: bool = False, title: str = "", ax=None):
     """Spectrum against spin speed as a colour map (Figs 35-37) with the order lines.
 
-    ``file`` is a waterfall file, or a run file whose waterfall is computed for ``node`` and ``dof``.
+    ``node`` (1-based) and ``dof`` name the signal of ``result``: they label it and give its unit.
     """
-    path = Path(file)
-    kind = "run" if peek_kind(path, "run or waterfall") == "run" else "waterfall"
-    if kind == "run":
-        node, dof = node or 1, dof or "whirl"
-        result = waterfall_from_run(path, node, dof)
-    else:
-        result = read_waterfall(path)
-        if node is not None or dof is not None:
-            raise CaseError(f"--node and --dof apply to a run file; {path} is a computed waterfall")
-        node, dof = waterfall_source(path)
-    fig, (ax,) = _figure(_title([_case(path, kind)]))
     from matplotlib import colormaps
     from matplotlib.colors import LogNorm
 
+    (ax,) = _axes(ax, title)
     unit, factor = _speed_units(rpm)
     amplitude_unit, scale = _response_units(dof)
     amplitude = result.amplitude * scale
@@ -390,7 +377,7 @@ def plot_waterfall(file: str | Path, node: int | None = None, dof: str | None = 
         norm=LogNorm(top * 1e-3, top) if top > 0 else None, cmap=cmap.with_extremes(under=cmap(0.0), bad=cmap(0.0)),
         rasterized=True,
     )
-    fig.colorbar(mesh, ax=ax, label=f"{SYMBOL[dof]} amplitude at node {node} ({amplitude_unit})")
+    ax.figure.colorbar(mesh, ax=ax, label=f"{SYMBOL[dof]} amplitude at node {node} ({amplitude_unit})")
     speed = result.speed * factor
     signs = (1, -1) if result.frequency.min() < 0 else (1,)
     for order in ORDERS:
@@ -404,27 +391,22 @@ def plot_waterfall(file: str | Path, node: int | None = None, dof: str | None = 
     frequency_unit = "cycles/min" if rpm else "rad/s"
     ax.set_xlabel(f"frequency{', < 0: backward whirl' if len(signs) == 2 else ''} ({frequency_unit})")
     ax.set_ylabel(f"spin speed ({unit})")
-    return fig
+    return ax.figure
 
 
-def plot_boundary(file: str | Path):
+def plot_boundary(boundary: BoundaryTable, ax=None):
     """Stability boundary of a boundary study (Figs 38-39): thresholds with brackets, linear and cubic fits."""
-    path = Path(file)
-    with open_result(path, "boundary") as f:
-        vary, threshold = as_array(f["vary"]), as_array(f["threshold"])
-        low, high = as_array(f["bracket_low"]), as_array(f["bracket_high"])
-        linear, cubic = as_array(f["fit/linear"]), as_array(f["fit/cubic"])
-        vary_unit, threshold_unit = read_string_attr(f["vary"], "units"), read_string_attr(f["threshold"], "units")
-        vary_key, search_key = read_string_attr(f, "vary_key"), read_string_attr(f, "search_key")
-        critical = int(f.attrs["critical"])
-    found = np.isfinite(threshold)
+    b = boundary
+    found = np.isfinite(b.threshold)
     if not found.any():
-        raise CaseError(f"{path}: no search found a threshold (see the status column of boundary.csv): nothing to plot")
-    fig, (ax,) = _figure(_title([_case(path, "boundary")]))
+        raise NothingToPlot("no search found a threshold (see the status column of boundary.csv): nothing to plot")
+    (ax,) = _axes(ax, title_of(b.case))
+    critical, vary, threshold = b.critical, b.vary, b.threshold
     ax.set_title(f"boundary of the passage through critical {critical}", fontsize="medium")
-    ax.errorbar(vary, threshold, yerr=[threshold - low, high - threshold], fmt="o", capsize=3, label="threshold")
+    ax.errorbar(vary, threshold, yerr=[threshold - b.bracket_low, b.bracket_high - threshold], fmt="o", capsize=3,
+                label="threshold")
     x = np.linspace(np.min(vary), np.max(vary), 200)
-    fits = [(name, c, style) for name, c, style in (("linear fit", linear, "-"), ("cubic fit", cubic, "--"))
+    fits = [(name, c, style) for name, c, style in (("linear fit", b.linear, "-"), ("cubic fit", b.cubic, "--"))
             if np.all(np.isfinite(c))]  # a fit needs more points than succeeded searches may give
     for name, coefficients, style in fits:
         ax.plot(x, np.polyval(coefficients, x), color="black" if style == "-" else GREY, ls=style, label=name)
@@ -435,109 +417,54 @@ def plot_boundary(file: str | Path):
     ax.fill_between(x, bottom, edge, color=OKABE_ITO[1], alpha=0.12, lw=0,
                     label=f"unstable: does not pass critical {critical}")
     ax.set_ylim(bottom, top)
-    ax.set_xlabel(f"{vary_key} ({vary_unit})")
-    ax.set_ylabel(f"{search_key} ({threshold_unit})")
+    ax.set_xlabel(f"{b.vary_key} ({b.vary_unit})")
+    ax.set_ylabel(f"{b.search_key} ({b.threshold_unit})")
     ax.legend(fontsize="small")
-    return fig
+    return ax.figure
 
 
-def plot_torque(file: str | Path, rpm: bool = False):
+def plot_torque(torques: TorqueHistory, rpm: bool = False, ax=None):
     """Drive and load torque (N m) against spin speed along a run, with the critical speeds judged.
 
     A trip shows as the drive torque dropping to 0; where a controlled drive's limit clips its
     controller, the drive torque is marked.
     """
-    path = Path(file)
-    with open_result(path, "run") as f:
-        require_samples(f, path)
-        if "spin/drive_torque" not in f:
-            raise CaseError(f"{path}: this run file records no torques (written before rotorsweep 0.2)")
-        speed, drive, load = (as_array(f[name]) for name in ("spin/speed", "spin/drive_torque", "spin/load_torque"))
-        limited = as_array(f["spin/torque_limited"]).astype(bool) if "spin/torque_limited" in f else None
-        judged = as_array(f["verdict/critical_speed"]) if "verdict" in f else np.empty(0)
-        title = _title([_case(path, "run")])
+    t = torques
     unit, factor = _speed_units(rpm)
-    fig, (ax,) = _figure(title)
-    ax.plot(speed * factor, drive, lw=0.8, label="drive torque")
-    ax.plot(speed * factor, load, lw=0.8, label="load torque")
-    if limited is not None and limited.any():
-        ax.plot(speed[limited] * factor, drive[limited], ".", ms=2, label="drive torque at its limit")
-    for critical in np.unique(judged):
+    (ax,) = _axes(ax, title_of(t.case))
+    ax.plot(t.speed * factor, t.drive, lw=0.8, label="drive torque")
+    ax.plot(t.speed * factor, t.load, lw=0.8, label="load torque")
+    if t.limited is not None and t.limited.any():
+        ax.plot(t.speed[t.limited] * factor, t.drive[t.limited], ".", ms=2, label="drive torque at its limit")
+    for critical in np.unique(t.criticals):
         ax.axvline(critical * factor, color=GREY, ls=":", lw=1)
     ax.set_xlabel(f"spin speed ({unit})")
     ax.set_ylabel("torque (N m)")
     ax.legend(fontsize="small")
-    return fig
-
-
-PLOTS = {
-    "time": plot_time,
-    "spin": plot_spin,
-    "orbit": plot_orbit,
-    "campbell": plot_campbell,
-    "modes": plot_modes,
-    "waterfall": plot_waterfall,
-    "boundary": plot_boundary,
-    "torque": plot_torque,
-}
-OVERLAY = ("time", "spin", "orbit")
-
-
-def plot(files: Paths, kind: str, **options):
-    """The figure of ``kind`` (a key of :data:`PLOTS`) from ``files``; options left None or False are defaults.
-
-    An option that the kind does not take, or several files for a kind that shows one, is a CaseError.
-    """
-    if kind not in PLOTS:
-        raise CaseError(f"--kind {kind!r}: expected one of {', '.join(PLOTS)}")
-    function = PLOTS[kind]
-    given = {name: value for name, value in options.items() if value is not None and value is not False}
-    extra = sorted(set(given) - set(inspect.signature(function).parameters))
-    if extra:
-        raise CaseError(f"--{extra[0]} does not apply to --kind {kind}")
-    paths = _paths(files)
-    if kind in OVERLAY:
-        return function(paths, **given)
-    if len(paths) != 1:
-        raise CaseError(f"--kind {kind} shows one file, got {len(paths)}")
-    return function(paths[0], **given)
-
-
-def save(fig, path: str | Path) -> None:
-    """Write ``fig`` to ``path``; the format (png, pdf, svg) follows the suffix."""
-    path = Path(path)
-    if path.suffix.lower() not in FORMATS:
-        raise CaseError(f"-o {path}: the file name must end in {', '.join(FORMATS)}")
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=DPI)
+    return ax.figure
 
 
 # --- steady response (rotorsweep response) -----------------------------------------------------
 
 
-def _response_node(response, node: int | None) -> int:
-    """0-based index of ``node`` (1-based; default: the node of the largest orbit); CaseError naming --node."""
+def _response_node(response: ResponseFile, node: int | None) -> int:
+    """0-based index of ``node`` (1-based; default: the node of the largest orbit); InputError naming ``node``."""
     count = response.z.size
     if node is None:
         return int(np.unravel_index(np.argmax(response.amplitude), response.amplitude.shape)[1])
     if not 1 <= node <= count:
-        raise CaseError(f"--node {node}: the response has nodes 1..{count}")
+        raise InputError("node", node, f"the response has nodes 1..{count}")
     return node - 1
 
 
-def plot_bode(file: str | Path, node: int | None = None, rpm: bool = False, ax=None):
-    """Bode plot of a response file: a node's orbit (major semi-axis) and the phase of u against spin speed.
+def plot_bode(response: ResponseFile, node: int | None = None, rpm: bool = False, title: str = "", ax=None):
+    """Bode plot of a steady response: a node's orbit (major semi-axis) and the phase of u against spin speed.
 
     Forward critical speeds are dashed lines, their peaks and half-power band marked.  ``ax`` is an
     optional pair of axes (amplitude, phase) to draw into.
     """
-    from .response_io import read_response
-
-    response = read_response(file)
     index = _response_node(response, node)
-    if ax is None:
-        ax = _figure(_title([_case(Path(file), "response")]), rows=2)[1]
-    amplitude_ax, phase_ax = ax
+    amplitude_ax, phase_ax = _axes(ax, title, rows=2)
     unit, factor = _speed_units(rpm)
     length_unit, scale = _response_units("u")
     speed = response.speed * factor
@@ -559,22 +486,17 @@ def plot_bode(file: str | Path, node: int | None = None, rpm: bool = False, ax=N
     return amplitude_ax.figure
 
 
-def plot_polar(file: str | Path, node: int | None = None, ax=None):
-    """Polar (Nyquist) plot of a response file: the complex 1X amplitude U of a node's x deflection.
+def plot_polar(response: ResponseFile, node: int | None = None, title: str = "", ax=None):
+    """Polar (Nyquist) plot of a steady response: the complex 1X amplitude U of a node's x deflection.
 
     The curve runs with the spin speed from the origin; the forward critical speeds are marked.
-    ``ax`` is an optional axes to draw into.
     """
-    from .response_io import read_response
-
-    response = read_response(file)
     index = _response_node(response, node)
-    if ax is None:
-        ax = _figure(_title([_case(Path(file), "response")]))[1][0]
+    (ax,) = _axes(ax, title)
     length_unit, scale = _response_units("u")
     u = response.u[:, index] * scale
     ax.plot(u.real, u.imag, label=f"node {index + 1}, U = Re + i Im")
-    for k, critical in enumerate(response.criticals.get("speed", [])):
+    for critical in response.criticals.get("speed", []):
         at = np.interp(critical, response.speed, u.real), np.interp(critical, response.speed, u.imag)
         ax.plot(*at, "o", color=OKABE_ITO[1], ms=4)
         ax.annotate(f"{critical:.0f} rad/s", at, xytext=(4, 4), textcoords="offset points", fontsize="small")
@@ -587,4 +509,10 @@ def plot_polar(file: str | Path, node: int | None = None, ax=None):
     return ax.figure
 
 
-PLOTS.update(bode=plot_bode, polar=plot_polar)
+def save(fig, output: str | Path) -> None:
+    """Write ``fig`` to ``output``; the format (png, pdf, svg) follows the suffix."""
+    output = Path(output)
+    if output.suffix.lower() not in FORMATS:
+        raise InputError("output", output, f"the file name must end in {', '.join(FORMATS)}")
+    output.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(output, dpi=DPI)

@@ -1,4 +1,5 @@
-"""One file-kind check shared by every reader of rotorsweep files (``show``, ``waterfall``, ``plot``).
+"""One file-kind check shared by every reader of rotorsweep files (``show``, ``waterfall``, ``plot``),
+and the readers of what the figures draw that no other module reads (spin, torques, a boundary).
 
 Every file that rotorsweep writes has a ``kind`` root attribute (``modes``, ``waterfall``,
 ``boundary``, ``sweep``), except run files, which are recognised by their layout.  A reader opens
@@ -10,12 +11,14 @@ from __future__ import annotations
 import contextlib
 import tomllib
 from collections.abc import Iterator
+from dataclasses import dataclass
 from pathlib import Path
 
 import h5py
+import numpy as np
 
 from .errors import CaseError
-from .h5io import read_string_attr
+from .h5io import as_array, read_string_attr
 
 _SERIES = {"spin/angle": ("time",), "spin/speed": ("time",)}
 _RESPONSE = {f"response/{name}": ("time", "node") for name in ("u", "v", "phi", "theta")}
@@ -141,3 +144,107 @@ def case_title(case: str) -> str:
     except tomllib.TOMLDecodeError:
         return ""
     return shorten(title) if isinstance(title, str) else ""
+
+
+def read_case(path: str | Path, kind: str) -> str:
+    """The case TOML of the rotorsweep file ``path`` of ``kind``; FileKindError if it is not TOML."""
+    with open_result(path, kind) as f:
+        case = read_string_attr(f, "case")
+    try:
+        tomllib.loads(case)
+    except tomllib.TOMLDecodeError:
+        raise FileKindError(f"{path}: damaged {kind} file: its 'case' attribute is not TOML") from None
+    return case
+
+
+# --- what the figures draw ---------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class SpinHistory:
+    """A run's spin against time and the critical speeds it met (SI units), with its case TOML."""
+
+    case: str
+    source: str  # the run file
+    time: np.ndarray  # (time,) s
+    angle: np.ndarray  # (time,) rad
+    speed: np.ndarray  # (time,) rad/s
+    criticals: np.ndarray  # forward critical speeds, rad/s: those judged, else all within the Campbell diagram
+    captured_index: int  # the critical that captured the run, 0 if none
+    captured_speed: float  # rad/s, NaN if not captured
+
+
+def read_spin(path: str | Path) -> SpinHistory:
+    """The spin history of the run file ``path``; FileKindError if it has none."""
+    case = read_case(path, "run")
+    with open_result(path, "run") as f:
+        require_samples(f, path)
+        time, angle, speed = (as_array(f[name]) for name in ("time", "spin/angle", "spin/speed"))
+        judged = as_array(f["verdict/critical_speed"]) if "verdict" in f else np.empty(0)
+        criticals = judged if judged.size else as_array(f["critical_speeds/forward"])
+        captured = int(f["verdict"].attrs["captured_index"]) if "verdict" in f else 0
+        at = float(f["verdict"].attrs["captured_speed"]) if captured else np.nan
+    return SpinHistory(case, str(path), time, angle, speed, criticals, captured, at)
+
+
+@dataclass(frozen=True)
+class TorqueHistory:
+    """A run's drive and load torques (N m) against its spin speed (rad/s), with its case TOML."""
+
+    case: str
+    speed: np.ndarray  # (time,) rad/s
+    drive: np.ndarray  # (time,) N m
+    load: np.ndarray  # (time,) N m
+    limited: np.ndarray | None  # (time,) bool: a controlled drive at its torque limit; None for other drives
+    criticals: np.ndarray  # the judged critical speeds, rad/s (one per passage)
+
+
+def read_torques(path: str | Path) -> TorqueHistory:
+    """The torques of the run file ``path``; CaseError if it records none (written before rotorsweep 0.2)."""
+    case = read_case(path, "run")
+    with open_result(path, "run") as f:
+        require_samples(f, path)
+        if "spin/drive_torque" not in f:
+            raise CaseError(f"{path}: this run file records no torques (written before rotorsweep 0.2)")
+        speed, drive, load = (as_array(f[name]) for name in ("spin/speed", "spin/drive_torque", "spin/load_torque"))
+        limited = as_array(f["spin/torque_limited"]).astype(bool) if "spin/torque_limited" in f else None
+        judged = as_array(f["verdict/critical_speed"]) if "verdict" in f else np.empty(0)
+    return TorqueHistory(case, speed, drive, load, limited, judged)
+
+
+@dataclass(frozen=True)
+class BoundaryTable:
+    """A boundary study's thresholds against the varied key, their brackets and fits, with its case TOML."""
+
+    case: str
+    critical: int
+    vary_key: str
+    search_key: str
+    vary_unit: str
+    threshold_unit: str
+    vary: np.ndarray  # (vary,) vary_unit
+    threshold: np.ndarray  # (vary,) threshold_unit, NaN where the search did not succeed
+    bracket_low: np.ndarray  # (vary,) threshold_unit
+    bracket_high: np.ndarray  # (vary,) threshold_unit
+    linear: np.ndarray  # (2,) fit coefficients, highest power first
+    cubic: np.ndarray  # (4,)
+
+
+def read_boundary(path: str | Path) -> BoundaryTable:
+    """The boundary file ``path`` (``rotorsweep boundary``); FileKindError for any other file."""
+    case = read_case(path, "boundary")
+    with open_result(path, "boundary") as f:
+        return BoundaryTable(
+            case=case,
+            critical=int(f.attrs["critical"]),
+            vary_key=read_string_attr(f, "vary_key"),
+            search_key=read_string_attr(f, "search_key"),
+            vary_unit=read_string_attr(f["vary"], "units"),
+            threshold_unit=read_string_attr(f["threshold"], "units"),
+            vary=as_array(f["vary"]),
+            threshold=as_array(f["threshold"]),
+            bracket_low=as_array(f["bracket_low"]),
+            bracket_high=as_array(f["bracket_high"]),
+            linear=as_array(f["fit/linear"]),
+            cubic=as_array(f["fit/cubic"]),
+        )

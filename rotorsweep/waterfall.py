@@ -25,9 +25,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import CaseError
+from .errors import CaseError, InputError
 from .h5io import as_array, atomic_h5, dataset, read_string_attr, string_attr
-from .readers import FileKindError, open_result, require_samples
+from .readers import FileKindError, open_result, read_case, require_samples
 from .results import RESPONSE_UNITS
 
 KIND = "waterfall"
@@ -50,7 +50,7 @@ def band_edges(speed: np.ndarray, bands: int | np.ndarray) -> np.ndarray:
     """Band edges (rad/s): ``bands`` equal bands over the speed range, or the given ascending edges."""
     if np.ndim(bands) == 0:
         if int(bands) < 1:
-            raise CaseError(f"--bands {bands}: must be at least 1")
+            raise InputError("bands", bands, "must be at least 1")
         return np.linspace(np.min(speed), np.max(speed), int(bands) + 1)
     edges = np.asarray(bands, dtype=float)
     if edges.size < 2 or np.any(np.diff(edges) <= 0):
@@ -131,18 +131,37 @@ def read_signal(path: str | Path, node: int, dof: str) -> tuple[np.ndarray, np.n
     ``dof = "whirl"`` gives the complex ``u + i v`` (m); otherwise ``u``, ``v`` (m), ``phi`` or ``theta`` (rad).
     """
     if dof not in DOFS:
-        raise CaseError(f"--dof {dof!r}: expected one of {', '.join(DOFS)}")
+        raise InputError("dof", repr(dof), f"expected one of {', '.join(DOFS)}")
     with open_result(path, "run") as f:
         require_samples(f, path)
         count = f["nodes/z"].size
         if not 1 <= node <= count:
-            raise CaseError(f"--node {node}: the run has nodes 1..{count}")
+            raise InputError("node", node, f"the run has nodes 1..{count}")
         column = node - 1
         if dof == "whirl":
             signal = f["response/u"][:, column] + 1j * f["response/v"][:, column]
         else:
             signal = f[f"response/{dof}"][:, column]
         return as_array(f["time"]), as_array(f["spin/speed"]), signal
+
+
+@dataclass(frozen=True)
+class NodeHistory:
+    """One node's ``dof`` against time in a run (:func:`read_signal`), with the run's case TOML."""
+
+    case: str
+    source: str  # the run file
+    node: int  # 1-based
+    dof: str  # whirl (complex u + i v), u, v, phi or theta
+    time: np.ndarray  # (time,) s
+    speed: np.ndarray  # (time,) spin speed, rad/s
+    values: np.ndarray  # (time,) m for whirl, u, v; rad for phi, theta
+
+
+def read_history(path: str | Path, node: int, dof: str) -> NodeHistory:
+    """The ``dof`` of ``node`` (1-based) of the run file ``path``, with its case."""
+    case = read_case(path, "run")
+    return NodeHistory(case, str(path), node, dof, *read_signal(path, node, dof))
 
 
 def write_waterfall(path: str | Path, result: Waterfall, *, node: int, dof: str, case: str, source: str) -> None:

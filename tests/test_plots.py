@@ -18,8 +18,9 @@ from rotorsweep.h5io import atomic_h5, dataset, string_attr
 from rotorsweep.modal import modal_analysis
 from rotorsweep.model import build_model
 from rotorsweep.modes_io import RPM_PER_RAD_S, read_modes, write_modes
+from rotorsweep.readers import read_boundary, read_spin
 from rotorsweep.runup import run_case
-from rotorsweep.waterfall import waterfall_file, waterfall_from_run
+from rotorsweep.waterfall import read_history, waterfall_file, waterfall_from_run
 
 ROOT = Path(__file__).resolve().parents[1]
 PAPER = ROOT / "cases" / "paper_table2.toml"
@@ -127,12 +128,12 @@ def test_centreline_of_a_circular_forward_mode_is_its_real_shape():
     np.testing.assert_allclose(centreline(shape), deflection, atol=1e-15)
 
 
-def test_parse_window_errors_name_the_option():
+def test_parse_window_errors_name_the_parameter():
     from rotorsweep.plots import parse_window
 
     assert [parse_window(text) for text in ("1.5:2", ":2", "3:")] == [(1.5, 2.0), (None, 2.0), (3.0, None)]
     for bad in ("2", "a:b", "2:1"):
-        with pytest.raises(CaseError, match="--window"):
+        with pytest.raises(CaseError, match="^window "):
             parse_window(bad)
 
 
@@ -151,13 +152,13 @@ def test_time_plot_draws_the_node_dof_in_mm(files):
     from rotorsweep.plots import plot_time
 
     time, u = read(files["run"], "time", "response/u")
-    fig = plot_time(files["run"], node=3)
+    fig = plot_time(read_history(files["run"], 3, "u"))
     ax = fig.axes[0]
     np.testing.assert_allclose(ax.lines[0].get_xydata(), np.column_stack([time, u[:, 2] * 1e3]))
     assert ax.get_ylabel() == "u at node 3 (mm)" and ax.get_xlabel() == "time (s)"
     assert fig.get_suptitle() == TITLE
     assert_units(fig)
-    phi = plot_time(files["run"], node=1, dof="phi", window=(0.1, 0.2)).axes[0]
+    phi = plot_time(read_history(files["run"], 1, "phi"), window=(0.1, 0.2)).axes[0]
     inside = (time >= 0.1) & (time <= 0.2)
     np.testing.assert_allclose(phi.lines[0].get_ydata(), read(files["run"], "response/phi")[0][inside, 0] * 1e3)
     assert phi.get_ylabel() == "φ at node 1 (mrad)"
@@ -168,7 +169,7 @@ def test_envelope_plots_only_the_local_maxima(files):
     from rotorsweep.plots import local_maxima, plot_time
 
     time, u = read(files["run"], "time", "response/u")
-    line = plot_time(files["run"], node=1, envelope=True).axes[0].lines[0]
+    line = plot_time(read_history(files["run"], 1, "u"), envelope=True).axes[0].lines[0]
     peaks = local_maxima(u[:, 0])
     assert 0 < peaks.size < time.size // 2
     np.testing.assert_allclose(line.get_xydata(), np.column_stack([time[peaks], u[peaks, 0] * 1e3]))
@@ -186,7 +187,7 @@ def test_spin_plot_shows_angle_speed_criticals_and_capture(files, tmp_path):
         f["verdict"].attrs["captured_index"] = 1
         f["verdict"].attrs["captured_speed"] = 20.0
     time, angle, speed = read(captured, "time", "spin/angle", "spin/speed")
-    fig = plot_spin(captured, rpm=True)
+    fig = plot_spin(read_spin(captured), rpm=True)
     angle_ax, speed_ax = fig.axes
     np.testing.assert_allclose(angle_ax.lines[0].get_xydata(), np.column_stack([time, angle]))
     np.testing.assert_allclose(speed_ax.lines[0].get_ydata(), speed * RPM_PER_RAD_S)
@@ -204,7 +205,7 @@ def test_orbit_plot_is_u_against_v_with_equal_aspect(files):
     from rotorsweep.plots import plot_orbit
 
     time, u, v = read(files["run"], "time", "response/u", "response/v")
-    ax = plot_orbit(files["run"], node=2, window=(0.3, None)).axes[0]
+    ax = plot_orbit(read_history(files["run"], 2, "whirl"), window=(0.3, None)).axes[0]
     inside = time >= 0.3
     np.testing.assert_allclose(ax.lines[0].get_xydata(), np.column_stack([u[inside, 1], v[inside, 1]]) * 1e3)
     assert ax.get_aspect() == 1.0
@@ -219,7 +220,7 @@ def test_campbell_plot_draws_every_branch_coloured_by_damping(files):
 
     modal = read_modes(files["modes"])
     c = modal.campbell
-    fig = plot_campbell(files["modes"])
+    fig = plot_campbell(modal)
     ax, bar = fig.axes
     collections = [col for col in ax.collections if isinstance(col, LineCollection)]
     segments = np.concatenate([np.asarray(col.get_segments()) for col in collections])
@@ -233,7 +234,7 @@ def test_campbell_plot_draws_every_branch_coloured_by_damping(files):
     marked = next(line for line in ax.lines if line.get_label() == "forward critical speeds")
     np.testing.assert_allclose(marked.get_xdata(), modal.critical_speeds.forward)
     assert_units(fig)
-    rpm = plot_campbell(files["modes"], rpm=True).axes[0]
+    rpm = plot_campbell(modal, rpm=True).axes[0]
     assert rpm.get_xlabel() == "spin speed (rpm)" and rpm.get_xlim()[1] == pytest.approx(3000 * RPM_PER_RAD_S)
 
 
@@ -241,8 +242,9 @@ def test_campbell_plot_draws_every_branch_coloured_by_damping(files):
 def test_modes_plot_draws_the_centreline_of_each_forward_critical(files):
     from rotorsweep.plots import centreline, plot_modes
 
-    s = read_modes(files["modes"]).critical_speeds
-    fig = plot_modes(files["modes"])
+    modal = read_modes(files["modes"])
+    s = modal.critical_speeds
+    fig = plot_modes(modal)
     ax = fig.axes[0]
     forward = np.flatnonzero(s.whirl > 0)
     assert len(ax.get_legend().get_texts()) == forward.size == 4
@@ -255,23 +257,24 @@ def test_modes_plot_draws_the_centreline_of_each_forward_critical(files):
 
 @needs_matplotlib
 def test_waterfall_plot_from_a_waterfall_file_or_a_run(files):
+    from rotorsweep.figures import plot_files
     from rotorsweep.plots import plot_waterfall
     from rotorsweep.waterfall import read_waterfall
 
     stored = read_waterfall(files["wf"])
-    fig = plot_waterfall(files["wf"])
+    fig = plot_waterfall(stored, node=2, dof="whirl")
     ax, bar = fig.axes
     np.testing.assert_allclose(ax.collections[0].get_array().reshape(stored.amplitude.shape), stored.amplitude * 1e3)
     np.testing.assert_allclose(ax.lines[0].get_xydata(), np.column_stack([stored.speed, stored.speed]))
     assert bar.get_ylabel() == "whirl amplitude at node 2 (mm)"
     assert_units(fig)
     computed = waterfall_from_run(files["run"], node=1, dof="u")
-    from_run = plot_waterfall(files["run"], dof="u").axes[0]
+    from_run = plot_files(files["run"], "waterfall", dof="u").axes[0]
     np.testing.assert_allclose(from_run.collections[0].get_array().reshape(computed.amplitude.shape),
                                computed.amplitude * 1e3)
     assert from_run.get_xlim()[0] == 0.0
-    with pytest.raises(CaseError, match="--node and --dof apply to a run file"):
-        plot_waterfall(files["wf"], node=1)
+    with pytest.raises(CaseError, match="node and dof apply to a run file"):
+        plot_files(files["wf"], "waterfall", node=1)
 
 
 @needs_matplotlib
@@ -279,7 +282,7 @@ def test_boundary_plot_draws_points_fits_and_regions(tmp_path):
     from rotorsweep.plots import plot_boundary
 
     data = boundary_file(tmp_path / "boundary.h5")
-    fig = plot_boundary(tmp_path / "boundary.h5")
+    fig = plot_boundary(read_boundary(tmp_path / "boundary.h5"))
     ax = fig.axes[0]
     np.testing.assert_allclose(ax.lines[0].get_xydata(), np.column_stack([data["vary"], data["threshold"]]))
     linear, cubic = (next(ln for ln in ax.lines if ln.get_label() == name) for name in ("linear fit", "cubic fit"))
@@ -306,7 +309,7 @@ def test_boundary_plot_leaves_out_a_fit_that_failed(tmp_path):
     with h5py.File(path, "a") as f:
         f["fit/cubic"][...] = np.nan
         f["threshold"][1] = np.nan
-    ax = plot_boundary(path).axes[0]
+    ax = plot_boundary(read_boundary(path)).axes[0]
     assert [line.get_label() for line in ax.lines if not line.get_label().startswith("_")] == ["linear fit"]
     stable, unstable = regions(ax)
     x = ax.lines[-1].get_xdata()
@@ -315,14 +318,15 @@ def test_boundary_plot_leaves_out_a_fit_that_failed(tmp_path):
 
 @needs_matplotlib
 def test_overlaid_runs_are_labelled_by_the_differing_key(files):
-    from rotorsweep.plots import plot
+    from rotorsweep.figures import plot_files
 
     for kind in ("time", "spin", "orbit"):
-        fig = plot([files["run"], files["heavy"]], kind)
+        fig = plot_files([files["run"], files["heavy"]], kind)
         legend = fig.axes[-1].get_legend()
         assert [t.get_text() for t in legend.get_texts()] == ["unbalance.0.mass = 0.003", "unbalance.0.mass = 0.02"]
     heavy_u = read(files["heavy"], "response/u")[0][:, 0] * 1e3
-    np.testing.assert_allclose(plot([files["run"], files["heavy"]], "time").axes[0].lines[1].get_ydata(), heavy_u)
+    np.testing.assert_allclose(plot_files([files["run"], files["heavy"]], "time").axes[0].lines[1].get_ydata(),
+                               heavy_u)
 
 
 # --- command line -----------------------------------------------------------------------------

@@ -333,9 +333,9 @@ def test_show_prints_markup_in_a_title_as_written(titled):
 
 @pytest.mark.parametrize("kind", ["time", "spin", "orbit", "waterfall"])
 def test_plots_draw_a_dollar_title_as_written(titled, tmp_path, kind):
-    from rotorsweep.plots import plot
+    from rotorsweep.figures import plot_files
 
-    fig = plot(titled, kind)
+    fig = plot_files(titled, kind)
     fig.savefig(tmp_path / "title.png")  # mathtext would raise on \undefined
     assert fig.get_suptitle().replace(r"\$", "$") == MARKUP
     assert invoke(("plot", kind), titled, tmp_path).exit_code == 0

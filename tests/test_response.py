@@ -490,7 +490,7 @@ def test_bode_and_polar_plots_draw_the_file(tmp_path, jeffcott):
     case, result = jeffcott_response(jeffcott(zeta=0.05))
     path = tmp_path / "response.h5"
     write_response(path, case_from_dict(case), result)
-    fig = plot_bode(path, node=2)
+    fig = plot_bode(read_response(path), node=2)
     amplitude_ax, phase_ax = fig.axes
     line = amplitude_ax.get_lines()[0]
     np.testing.assert_allclose(line.get_xdata(), result.whirl.speed)
@@ -500,7 +500,7 @@ def test_bode_and_polar_plots_draw_the_file(tmp_path, jeffcott):
     import matplotlib.pyplot as plt
 
     _, ax = plt.subplots()
-    assert plot_polar(path, node=2, ax=ax) is ax.figure
+    assert plot_polar(read_response(path), node=2, ax=ax) is ax.figure
     curve = ax.get_lines()[0]
     np.testing.assert_allclose(curve.get_xdata() + 1j * curve.get_ydata(), 1e3 * result.whirl.u[:, 1])
     for kind, extra, code in (("bode", [], 0), ("polar", ["--node", "3"], 0), ("bode", ["--node", "9"], 2)):

@@ -126,7 +126,7 @@ def test_read_signal_selects_the_node_and_dof(tmp_path):
     np.testing.assert_array_equal(time, t)
     np.testing.assert_allclose(signal, z)
     np.testing.assert_allclose(read_signal(path, 2, "v")[2], z.imag)
-    with pytest.raises(CaseError, match=r"--node 4: the run has nodes 1\.\.3"):
+    with pytest.raises(CaseError, match=r"^node 4: the run has nodes 1\.\.3"):
         read_signal(path, 4, "u")
 
 
