@@ -74,8 +74,8 @@ def measure(kind: str, workers: int, study, noops: int) -> dict:
             t0 = time.perf_counter()
             result = run_sweep(study, directory, runner)
             wall = time.perf_counter() - t0
-    assert all(row["outcome"] in ("passed", "captured", "incomplete") for row in result.rows)
-    own = sum(row["wall_time"] for row in result.rows)
+    assert all(row.outcome in ("passed", "captured", "incomplete") for row in result.rows)
+    own = sum(row.wall_time for row in result.rows)
     points = len(result.rows)
     return {"startup": startup, "noop": per_noop, "wall": wall, "own": own, "overhead": (workers * wall - own) / points}
 

@@ -216,3 +216,55 @@ def test_installed_console_script_checks_the_paper_case():
                          text=True, stdin=subprocess.DEVNULL, timeout=60)
     assert run.returncode == 0, run.stderr
     assert tomllib.loads(run.stdout)["bearing"][1]["kxx"] == 2e5
+
+
+# --- the core names parameters, the CLI spells them as options ---------------------------------
+
+PACKAGE = ROOT / "rotorsweep"
+
+
+def test_an_input_error_names_the_parameter_and_the_cli_its_option():
+    from rotorsweep.errors import InputError
+
+    error = InputError("node", 99, "the run has nodes 1..11")
+    assert isinstance(error, CaseError) and (error.parameter, error.value) == ("node", 99)
+    assert str(error) == "node 99: the run has nodes 1..11"
+    assert error.spelled(cli.option) == "--node 99: the run has nodes 1..11"
+    related = InputError("search", "drive.torque", "also the {vary} key; {kind} {x}", ("vary",))
+    assert str(related) == "search drive.torque: also the vary key; {kind} {x}"  # other braces stay as written
+    assert related.spelled(cli.option) == "--search drive.torque: also the --vary key; {kind} {x}"
+    whole = InputError("tolerance", None, "needs a number")
+    assert (str(whole), whole.spelled(cli.option)) == ("tolerance needs a number", "--tol needs a number")
+
+
+def test_every_parameter_the_core_names_has_an_option_and_no_core_string_spells_one():
+    import re
+
+    from rotorsweep.figures import KINDS
+
+    raised, spelled = set(), []
+    for path in sorted(PACKAGE.glob("*.py")):
+        text = path.read_text(encoding="utf-8")
+        raised |= set(re.findall(r'InputError\(\s*"(\w+)"', text))
+        related = re.findall(r'\(((?:"\w+",?\s*)+)\)\)', text)  # the related names closing an InputError(...)
+        raised |= {name for names in related for name in re.findall(r'"(\w+)"', names) if "{" + name + "}" in text}
+        if path.name != "cli.py":
+            spelled += [f"{path.name}: {m}" for m in re.findall(r'["\']--[a-z][\w-]*', text)]
+    raised |= {option for kind in KINDS.values() for option in kind.options}
+    assert {"node", "jobs", "vary", "overrides", "window", "scheduler"} <= raised
+    assert raised <= set(cli.OPTIONS), sorted(raised - set(cli.OPTIONS))
+    assert spelled == []
+
+
+def test_a_python_caller_sees_parameter_names_and_the_command_line_its_options(tmp_path):
+    from rotorsweep.errors import InputError
+    from rotorsweep.executors import open_runner
+
+    with pytest.raises(InputError, match=r"^jobs 0: expected an integer >= 1$"), open_runner(jobs=0):
+        pass
+    with pytest.raises(InputError, match=r"^overrides 'unbalance.0.mass': expected KEY=VALUE"):
+        load_case(PAPER, ["unbalance.0.mass"])
+    result = runner.invoke(cli.app, ["sweep", str(PAPER), "--vary", "run.duration=0.1", "-o", str(tmp_path / "s"),
+                                     "--jobs", "0"])
+    assert result.exit_code == cli.EXIT_INVALID
+    assert result.stderr == "error: --jobs 0: expected an integer >= 1\n"

@@ -383,3 +383,52 @@ def test_cli_rejects_bad_input_with_exit_2(files, tmp_path, kind, which, extra, 
 def test_cli_shows_one_modes_file_at_a_time(files):
     result = runner.invoke(cli.app, ["plot", str(files["modes"]), str(files["modes"]), "--kind", "modes"])
     assert result.exit_code == cli.EXIT_INVALID and "--kind modes shows one file, got 2" in result.stderr
+
+
+# --- result objects in, the caller's axes drawn into -------------------------------------------
+
+
+@needs_matplotlib
+def test_every_plot_draws_into_the_axes_it_is_given(files, tmp_path):
+    import matplotlib.pyplot as plt
+
+    from rotorsweep import plots
+    from rotorsweep.readers import read_torques
+    from rotorsweep.waterfall import read_waterfall
+
+    modal = read_modes(files["modes"])
+    boundary_file(tmp_path / "boundary.h5")
+    single = {
+        "time": lambda ax: plots.plot_time(read_history(files["run"], 2, "v"), ax=ax),
+        "orbit": lambda ax: plots.plot_orbit(read_history(files["run"], 2, "whirl"), ax=ax),
+        "campbell": lambda ax: plots.plot_campbell(modal, ax=ax),
+        "modes": lambda ax: plots.plot_modes(modal, ax=ax),
+        "waterfall": lambda ax: plots.plot_waterfall(read_waterfall(files["wf"]), 2, "whirl", ax=ax),
+        "boundary": lambda ax: plots.plot_boundary(read_boundary(tmp_path / "boundary.h5"), ax=ax),
+        "torque": lambda ax: plots.plot_torque(read_torques(files["run"]), ax=ax),
+    }
+    for kind, draw in single.items():
+        fig, (ax, other) = plt.subplots(1, 2)
+        before = plt.get_fignums()
+        assert draw(ax) is fig, kind
+        assert plt.get_fignums() == before, kind  # no figure of its own
+        assert (ax.lines or ax.collections) and not (other.lines or other.collections), kind
+        assert fig.get_suptitle() == "", kind  # the caller's figure keeps the caller's title
+    fig, pair = plt.subplots(2, 1)
+    assert plots.plot_spin(read_spin(files["run"]), ax=pair) is fig
+    time, speed = read(files["run"], "time", "spin/speed")
+    np.testing.assert_allclose(pair[1].lines[0].get_xydata(), np.column_stack([time, speed]))
+
+
+@needs_matplotlib
+def test_a_plot_draws_the_object_it_is_given_not_a_file(files):
+    from dataclasses import replace
+
+    from rotorsweep.plots import plot_time
+
+    history = read_history(files["run"], 1, "u")
+    doubled = replace(history, values=2 * history.values, source="")  # computed, not read
+    ax = plot_time([history, doubled]).axes[0]
+    np.testing.assert_allclose(ax.lines[1].get_ydata(), 2e3 * history.values)
+    with pytest.raises(CaseError, match="^dof whirl: a time plot shows one of u, v, phi, theta"):
+        plot_time(read_history(files["run"], 1, "whirl"))

@@ -260,3 +260,99 @@ def test_a_killed_sweep_reruns_only_its_unfinished_points(tmp_path):
     assert [r["outcome"] for r in rows] == ["passed"] * 4
     assert {r["file"] for r in rows} == {p.name for p in out.glob("unbalance*.h5")}
     assert not list(out.glob("*.part"))
+
+
+# --- the shared toolkit: typed rows and the one run loop ---------------------------------------
+
+
+def test_a_row_holds_every_passage_of_its_run_files_verdict(tmp_path):
+    from rotorsweep.results import read_run
+
+    path = tmp_path / "p.h5"
+    run_case(case_from_dict(tiny_rotor()), path)
+    verdict = read_run(path).verdict
+    row = study.row_from_run(read_run(path))
+    assert list(row.passages) == list(zip(verdict.index.tolist(), verdict.direction.tolist(), strict=True))
+    for k, figures in enumerate(row.passages.values()):
+        assert (figures.critical_speed, figures.passed) == (verdict.criticals[k], verdict.passed[k])
+        assert (figures.peak_amplitude, figures.peak_bearing_load) == (verdict.peak_amplitude[k],
+                                                                       verdict.peak_bearing_load[k])
+    assert row.completed and row.passed_at(1) == bool(verdict.passed[0]) and not row.passed_at(2)
+    assert row.final_speed == verdict.final_speed and row.file == "p.h5"
+
+
+class InlineRunner:
+    """A Runner that 'runs' each task at once, as the row ``outcome`` gives it, in submission order."""
+
+    def __init__(self, outcome, interrupt_after: int | None = None):
+        self.outcome, self.interrupt_after = outcome, interrupt_after
+        self.queue, self.submitted = [], []
+
+    def submit(self, tag, fn, *args):
+        assert fn is study.run_point and Path(args[1]).name == f"p{tag}.h5"
+        self.queue.append(tag)
+        self.submitted.append(tag)
+
+    def completed(self):
+        finished = 0
+        while self.queue:
+            if finished == self.interrupt_after:
+                raise KeyboardInterrupt
+            tag = self.queue.pop(0)
+            finished += 1
+            yield (tag, None, "worker died") if self.outcome(tag) is None else (tag, self.outcome(tag), None)
+
+    def stop(self):
+        while self.queue:
+            yield self.queue.pop(0), study.Row("interrupted", study.NOT_STARTED), None
+
+
+class Chain:
+    """A Schedule that wants point k + 1 only once point k is recorded (as a bisection asks)."""
+
+    def __init__(self, points: int, case):
+        self.points, self.case = points, case
+        self.rows, self.checkpoints = {}, 0
+
+    def wanted(self):
+        return [len(self.rows)] if len(self.rows) < self.points else []
+
+    def point(self, tag):
+        return study.Point((("k", tag),), self.case, f"p{tag}.h5")
+
+    def record(self, tag, row):
+        self.rows[tag] = row
+
+    def remaining(self):
+        return self.points - len(self.rows)
+
+    def checkpoint(self):
+        self.checkpoints += 1
+
+
+def test_run_points_reuses_finished_files_submits_the_rest_and_reports_progress(tmp_path):
+    case = case_from_dict(tiny_rotor())
+    run_case(case, tmp_path / "p0.h5")  # point 0 finished in an earlier study
+    runner, chain, progress = InlineRunner(lambda tag: study.Row("passed", file=f"p{tag}.h5")), Chain(4, case), []
+    tally = study.run_points(chain, tmp_path, runner, lambda done, total: progress.append((done, total)))
+    assert tally == study.Tally(ran=3, reused=1) and runner.submitted == [1, 2, 3]
+    assert chain.rows[0].file == "p0.h5" and chain.rows[0].passages  # read back from its file
+    assert progress == [(1, 4), (2, 4), (3, 4), (4, 4)] and chain.checkpoints == len(progress)
+
+    failing = Chain(2, case)
+    study.run_points(failing, tmp_path / "empty", InlineRunner(lambda tag: None))
+    assert failing.rows[0] == study.Row("failed", "worker died")
+
+
+def test_run_points_records_the_running_points_after_an_interrupt_then_raises(tmp_path):
+    case = case_from_dict(tiny_rotor())
+
+    class Parallel(Chain):
+        def wanted(self):
+            return [tag for tag in range(self.points) if tag not in self.rows]
+
+    schedule = Parallel(3, case)
+    runner = InlineRunner(lambda tag: study.Row("passed"), interrupt_after=1)
+    with pytest.raises(KeyboardInterrupt):
+        study.run_points(schedule, tmp_path, runner)
+    assert [schedule.rows[tag].outcome for tag in range(3)] == ["passed", "interrupted", "interrupted"]
