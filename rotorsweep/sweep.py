@@ -57,12 +57,14 @@ def assignments(variations: Sequence[Variation], zipped: bool) -> list[tuple[tup
     keys = [v.key for v in variations]
     repeated = sorted(k for k, n in Counter(keys).items() if n > 1)
     if repeated:
-        raise InputError("vary", repeated[0], "given more than once; list all its values in one {vary}", ("vary",))
+        again = f"{repeated[0]} is given more than once; list all its values in one " + "{vary}"
+        raise InputError("vary", None, again, ("vary",))
     columns = [v.texts for v in variations]
     if zipped:
         if len({len(c) for c in columns}) > 1:
             counts = ", ".join(f"{v.key} has {len(v.texts)}" for v in variations)
-            raise InputError("vary", counts, "taken in step ({zipped}), every key needs as many values", ("zipped",))
+            unequal = "needs the same number of values for every {vary} key: " + counts
+            raise InputError("zipped", None, unequal, ("vary",))
         combos = zip(*columns, strict=True)
     else:
         combos = itertools.product(*columns)

@@ -79,7 +79,7 @@ def test_grid_varies_the_last_key_fastest_and_zip_takes_values_in_step():
     assert sweep.assignments([a, b], zipped=True) == [(("a", "1"), ("b", "x")), (("a", "2"), ("b", "y"))]
     with pytest.raises(CaseError, match="a has 2, c has 3"):
         sweep.assignments([a, study.parse_vary("c=1,2,3")], zipped=True)
-    with pytest.raises(CaseError, match="vary a: given more than once; list all its values in one vary"):
+    with pytest.raises(CaseError, match="^vary a is given more than once; list all its values in one vary$"):
         sweep.assignments([a, study.parse_vary("a=3")], zipped=False)
 
 
