@@ -2,7 +2,7 @@
 
 A new command is a function decorated with :func:`command`, taking ``CaseArg`` and ``SetOption``
 parameters and calling :func:`load`; a :class:`CaseError` or :class:`OutputError` then exits
-with ``EXIT_INVALID`` (an :class:`InputError` naming the parameter by its option, :data:`OPTIONS`), a :class:`SolverError` with ``EXIT_SOLVER`` and a failed write with
+with ``EXIT_INVALID`` (each naming a parameter of the core by its option, :data:`OPTIONS`), a :class:`SolverError` with ``EXIT_SOLVER`` and a failed write with
 ``EXIT_OUTPUT``, each as one ``error: ...`` line on stderr (and, under ``--json``, a JSON
 object on stdout).  A command that writes checks its output path with
 :func:`~rotorsweep.h5io.check_output_file` (or ``check_output_dir``) before any work.
@@ -33,7 +33,7 @@ from rich.console import Console
 
 from rotorsweep import __version__
 from rotorsweep.case import Case, case_to_toml, load_case
-from rotorsweep.errors import CaseError, InputError, OutputError, OutputWriteError, SolverError
+from rotorsweep.errors import CaseError, OutputError, OutputWriteError, SolverError
 from rotorsweep.executors import quiet_warnings
 
 EXIT_OK = 0
@@ -48,7 +48,7 @@ OPTIONS = {
     "overrides": "--set", "vary": "--vary", "zipped": "--zip", "search": "--search", "critical": "--critical",
     "tolerance": "--tol", "jobs": "--jobs", "scheduler": "--scheduler", "kind": "--kind", "node": "--node",
     "dof": "--dof", "bands": "--bands", "window": "--window", "rpm": "--rpm", "envelope": "--envelope",
-    "output": "-o",
+    "force": "--force", "output": "-o",
 }
 """The option that gives each parameter of the core: how an InputError names it on the command line."""
 
@@ -178,12 +178,10 @@ def command(name: str | None = None, **options: object) -> Callable[[F], F]:
                     return func(*args, **kwargs)
             except typer.Exit:
                 raise
-            except InputError as exc:
-                fail(exc.spelled(option), EXIT_INVALID)
             except (CaseError, OutputError) as exc:
-                fail(str(exc), EXIT_INVALID)
+                fail(exc.spelled(option), EXIT_INVALID)
             except SolverError as exc:
-                fail(str(exc), EXIT_SOLVER)
+                fail(exc.spelled(option), EXIT_SOLVER)
             except OutputWriteError as exc:
                 fail_write(str(exc))
             except OSError as exc:

@@ -8,6 +8,10 @@ from collections.abc import Callable, Sequence
 class RotorsweepError(Exception):
     """Base class of every error rotorsweep reports to the user as a message, not a traceback."""
 
+    def spelled(self, spelling: Callable[[str], str]) -> str:
+        """The message, every parameter it names written as ``spelling(parameter)`` (the CLI: its option)."""
+        return str(self)
+
 
 class CaseError(RotorsweepError):
     """The case file, a ``--set`` override or a case dictionary is invalid; the message names the key."""
@@ -39,6 +43,25 @@ class InputError(CaseError):
 
 class SolverError(RotorsweepError):
     """The numerical solution failed (no convergence, step size collapse, non-finite state)."""
+
+
+class _Forcible:
+    """A refusal to start that the ``force`` parameter overrides; the message says so."""
+
+    def __init__(self, problem: str) -> None:
+        self.problem = problem
+        super().__init__(self.spelled(str))
+
+    def spelled(self, spelling: Callable[[str], str]) -> str:
+        return f"{self.problem}; pass {spelling('force')} to start anyway"
+
+
+class TooLarge(_Forcible, CaseError):
+    """The request does not fit in the RAM available or on the output's disk."""
+
+
+class TooLong(_Forcible, SolverError):
+    """The run-up would take too many integration steps."""
 
 
 class OutputError(RotorsweepError):

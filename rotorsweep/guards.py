@@ -3,13 +3,13 @@
 * Plausibility: material, shaft and bearing values within physical bounds, an unbalance that is a
   small part of the rotor; else a :class:`CaseError` (exit 2) naming the key.
 
-``--force`` skips the next two:
+``force`` (``--force``) skips the next two:
 
 * Size: the RAM and disk space a request needs, estimated from the case, against what the
-  machine has free; too much is a :class:`CaseError` (exit 2) naming the key and the estimate.
+  machine has free; too much is a :class:`TooLarge` (a CaseError, exit 2) naming the key and the estimate.
 * Effort: the integration steps of a run-up, from the spin revolutions and the fastest
   eigenvalue of the kept modes (which bounds an explicit integrator's step); too many is a
-  :class:`SolverError` (exit 3) before any step is taken.
+  :class:`TooLong` (a SolverError, exit 3) before any step is taken.
 
 The estimates are pure functions of the case and of the free RAM and disk space passed in; the
 constants were measured on the paper rotor (``cases/paper_table2.toml``, docs/performance.md).
@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from .case import Case
-from .errors import CaseError, SolverError
+from .errors import CaseError, TooLarge, TooLong
 
 DOUBLE = 8  # bytes
 RUN_DENSE_MATRICES = 16
@@ -52,7 +52,6 @@ EXPLICIT_STABILITY = 4.0
 EXPLICIT = ("DOP853", "RK45")
 MAX_STEPS = 1e7
 """Integration steps a run may take (about 30 min at the 0.17 ms per step of the paper rotor)."""
-FORCE_HINT = "pass --force to start anyway"
 UNBALANCE_FRACTION = 0.1
 """Largest total unbalance mass, as a fraction of the rotor's (shaft and disks); the paper's is 0.05 to 0.3 %."""
 
@@ -122,7 +121,7 @@ def excess(needs: list[Need], free: dict[str, float], where: dict[str, str]) -> 
         if parts and total > free[name]:
             largest = max(parts, key=lambda n: n.size)
             return (f"{largest.cause}: needs about {size_text(total)} of {name}, "
-                    f"{size_text(free[name])} {where[name]}; {FORCE_HINT}")
+                    f"{size_text(free[name])} {where[name]}")
     return None
 
 
@@ -220,7 +219,7 @@ def _check_size(needs: list[Need], output: Path) -> None:
     message = excess(needs, {"RAM": free_memory(), "disk": free_disk(output)},
                      {"RAM": "available", "disk": f"free in {folder}"})
     if message:
-        raise CaseError(message)
+        raise TooLarge(message)
 
 
 # --- integration effort ------------------------------------------------------------------------
@@ -283,7 +282,7 @@ def effort_problem(case: Case, effort: Effort) -> str | None:
         cause = (f"the fastest kept mode (|eigenvalue| {effort.fastest:.2g} 1/s, from the bearing stiffness or "
                  f"damping or the shaft's stiffness) limits {effort.integrator} to steps of "
                  f"{EXPLICIT_STABILITY / effort.fastest:.2g} s: soften it or use run.method = \"full\"")
-    return f"run: about {effort.steps:.2g} integration steps, more than {MAX_STEPS:.0e}; {cause}; {FORCE_HINT}"
+    return f"run: about {effort.steps:.2g} integration steps, more than {MAX_STEPS:.0e}; {cause}"
 
 
 # --- what the commands call --------------------------------------------------------------------
@@ -297,7 +296,7 @@ def _nodes(case: Case) -> int:
 
 def check_run(case: Case, output: Path, force: bool = False) -> None:
     """Refuse an implausible unbalance (CaseError); unless ``force``, a run that does not fit in RAM or on
-    disk (CaseError)."""
+    disk (TooLarge, a CaseError)."""
     problem = implausible(case) or unbalance_problem(case)
     if problem:
         raise CaseError(problem)
@@ -306,15 +305,15 @@ def check_run(case: Case, output: Path, force: bool = False) -> None:
 
 
 def check_run_effort(case: Case, plan, force: bool = False) -> None:
-    """Unless ``force``, refuse a planned run-up that would take too many steps (SolverError)."""
+    """Unless ``force``, refuse a planned run-up that would take too many steps (TooLong, a SolverError)."""
     problem = None if force else effort_problem(case, run_effort(plan))
     if problem:
-        raise SolverError(problem)
+        raise TooLong(problem)
 
 
 def check_modes(case: Case, output: Path, force: bool = False) -> None:
     """Refuse implausible material, shaft or bearings (CaseError); unless ``force``, a modal analysis that
-    does not fit in RAM or on disk (CaseError)."""
+    does not fit in RAM or on disk (TooLarge, a CaseError)."""
     problem = implausible(case)
     if problem:
         raise CaseError(problem)

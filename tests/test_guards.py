@@ -10,6 +10,7 @@ import pytest
 from typer.testing import CliRunner
 
 from rotorsweep import cli, guards
+from rotorsweep.errors import TooLarge
 from rotorsweep.case import load_case
 from rotorsweep.plan import plan_run
 
@@ -65,7 +66,9 @@ def test_the_paper_case_fits_a_small_machine():
 def test_an_oversized_run_names_the_key_and_the_estimate(overrides, fragments):
     message = run_excess(*overrides)
     assert message is not None and all(f in message for f in fragments), message
-    assert message.endswith("pass --force to start anyway")
+    assert "force" not in message  # the refusal adds it, spelled by its caller
+    assert TooLarge(message).spelled(cli.option) == f"{message}; pass --force to start anyway"
+    assert str(TooLarge(message)) == f"{message}; pass force to start anyway"
 
 
 def test_3000_elements_do_not_fit_4_gb_but_fit_64():
