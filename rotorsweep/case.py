@@ -20,6 +20,7 @@ from pathlib import Path
 from types import UnionType
 from typing import Annotated, Any, Literal, Union, get_args, get_origin
 
+import annotated_types
 import tomli_w
 from pydantic import (
     BaseModel,
@@ -160,17 +161,49 @@ class Located(_Frozen):
         return self
 
 
-class Bearing(Located):
-    """Linear bearing: stiffness (N/m) and damping (N s/m) coefficients in the x-y plane."""
+NonNegative = Annotated[float, Strict(), annotated_types.Ge(0)]
+"""A float >= 0; integers are accepted, booleans and strings are not."""
 
-    kxx: Real = _quantity(unit="N/m", ge=0)
-    kyy: Real = _quantity(unit="N/m", ge=0)
-    kxy: Real = _quantity(0.0, unit="N/m")
-    kyx: Real = _quantity(0.0, unit="N/m")
-    cxx: Real = _quantity(0.0, unit="N s/m", ge=0)
-    cyy: Real = _quantity(0.0, unit="N s/m", ge=0)
-    cxy: Real = _quantity(0.0, unit="N s/m")
-    cyx: Real = _quantity(0.0, unit="N s/m")
+BEARING_COEFFICIENTS = ("kxx", "kyy", "kxy", "kyx", "cxx", "cyy", "cxy", "cyx")
+
+
+class Bearing(Located):
+    """Linear bearing: stiffness (N/m) and damping (N s/m) coefficients in the x-y plane.
+
+    Each coefficient is a number, or an array with one value per spin speed of ``speeds`` (rad/s,
+    strictly increasing): interpolated linearly in the spin speed between those speeds and held
+    at its end values outside them (docs/model.md, sect. 12).  Numbers and arrays can be mixed.
+    """
+
+    kxx: NonNegative | tuple[NonNegative, ...] = _quantity(unit="N/m")
+    kyy: NonNegative | tuple[NonNegative, ...] = _quantity(unit="N/m")
+    kxy: Real | tuple[Real, ...] = _quantity(0.0, unit="N/m")
+    kyx: Real | tuple[Real, ...] = _quantity(0.0, unit="N/m")
+    cxx: NonNegative | tuple[NonNegative, ...] = _quantity(0.0, unit="N s/m")
+    cyy: NonNegative | tuple[NonNegative, ...] = _quantity(0.0, unit="N s/m")
+    cxy: Real | tuple[Real, ...] = _quantity(0.0, unit="N s/m")
+    cyx: Real | tuple[Real, ...] = _quantity(0.0, unit="N s/m")
+    speeds: tuple[Real, ...] | None = _quantity(None, unit="rad/s")
+
+    @model_validator(mode="after")
+    def _tables_match_speeds(self) -> Bearing:
+        tables = [k for k in BEARING_COEFFICIENTS if isinstance(getattr(self, k), tuple)]
+        if self.speeds is None:
+            if tables:
+                raise ValueError(f"{tables[0]} is an array: give speeds (rad/s), one spin speed per value")
+            return self
+        speeds = self.speeds
+        if len(speeds) < 2:
+            raise ValueError(f"speeds has {len(speeds)} point(s): a coefficient table needs at least 2")
+        steps = [b - a for a, b in zip(speeds, speeds[1:])]
+        if min(steps) <= 0:
+            raise ValueError(f"speeds must be strictly increasing (rad/s): {list(speeds)!r}")
+        if not tables:
+            raise ValueError("speeds is given but no coefficient is an array: give one value per speed, or drop speeds")
+        for key in tables:
+            if len(getattr(self, key)) != len(speeds):
+                raise ValueError(f"{key} has {len(getattr(self, key))} values for {len(speeds)} speeds: give one each")
+        return self
 
 
 class Disk(Located):
@@ -449,6 +482,14 @@ def _scalar_type(annotation: Any) -> Any:
     return annotation
 
 
+def _number_or_array(annotation: Any) -> list[Any] | None:
+    """The metadata of the number of a ``number | tuple[number, ...]`` field (a bearing coefficient), else None."""
+    members = get_args(annotation) if get_origin(annotation) in (Union, UnionType) else ()
+    if len(members) != 2 or get_origin(members[1]) is not tuple:
+        return None
+    return list(get_args(members[0])[1:]) if get_origin(members[0]) is Annotated else []
+
+
 _BOUNDS = (("gt", ">"), ("ge", ">="), ("lt", "<"), ("le", "<="))
 
 
@@ -459,13 +500,18 @@ def _expected(path: str, info: FieldInfo, item: bool) -> str:
         if get_origin(info.annotation) is tuple and not item:
             return f"an array of tables [[{path}]]"
         return f"a table with keys {', '.join(table.model_fields)}"
+    unit = (info.json_schema_extra or {}).get("unit", "1")
+    either = _number_or_array(info.annotation)
+    if either is not None:
+        bounds = " and ".join(f"{op} {getattr(m, name)!r}" for m in either for name, op in _BOUNDS if hasattr(m, name))
+        number = " ".join(["a finite number", bounds]).strip()
+        return f"{number} ({unit})" if item else f"{number} ({unit}), or an array of them, one per speeds"
     kind = _scalar_type(info.annotation)
     if get_origin(kind) is Literal:
         choices = [_show(v) for v in get_args(kind)]
         return ", ".join(choices[:-1]) + " or " + choices[-1]
     if kind is str:
         return "a string"
-    unit = (info.json_schema_extra or {}).get("unit", "1")
     if get_origin(kind) is tuple:
         return f"a finite number ({unit})" if item else f"an array of finite numbers ({unit})"
     bounds = [f"{op} {getattr(m, name)!r}" for m in info.metadata for name, op in _BOUNDS if hasattr(m, name)]
@@ -486,9 +532,14 @@ def _unknown_key(loc: tuple[str | int, ...]) -> str:
     return f"unknown key '{path}'; allowed here: {', '.join(names)}"
 
 
+def _without_member_tags(loc: tuple[str | int, ...]) -> tuple[str | int, ...]:
+    """``loc`` without the names pydantic gives the members of a union (``constrained-float``, ``tuple[...]``)."""
+    return tuple(part for part in loc if isinstance(part, int) or (part.isidentifier() and part != "float"))
+
+
 def _describe(error: Mapping[str, Any]) -> str:
     """One user-facing line for one pydantic error."""
-    loc = tuple(error["loc"])
+    loc = _without_member_tags(tuple(error["loc"]))
     path = ".".join(map(str, loc))
     kind = error["type"]
     if kind == "extra_forbidden":
@@ -511,7 +562,11 @@ def _describe(error: Mapping[str, Any]) -> str:
 def _first_problem(exc: ValidationError) -> str:
     """The message of the most telling error: unknown keys first (a typo explains a missing key)."""
     errors = exc.errors(include_url=False)
-    return _describe(min(errors, key=lambda e: e["type"] != "extra_forbidden"))
+    # a number-or-array field fails on both members; the member of the other kind is the lesser news
+    telling = [e for e in errors if e["type"] not in ("float_type", "tuple_type")]
+    if not telling:  # neither member took the value: the deepest location is the item that is wrong
+        return _describe(max(errors, key=lambda e: len(e["loc"])))
+    return _describe(min(telling, key=lambda e: e["type"] != "extra_forbidden"))
 
 
 # --- overrides ------------------------------------------------------------------------------

@@ -18,13 +18,13 @@ form ``1/2 q_d' M(q) q_d``, so Lagrange's equations (eq 31) read ``M(q) q_dd = f
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from .fem import PHI, THETA, U, V, dof
 from .kernels import KernelOperators, add_unbalances, unbalance_kinetic_energy
-from .model import RotorModel
+from .model import RotorModel, interpolation_weights
 
 
 @dataclass(frozen=True)
@@ -35,6 +35,10 @@ class RotorDynamics:
     ``q`` (its psi column is zero), so one product gives every rotation of eq 15 and eq 21.
     ``linear`` maps ``(q, q_d)`` to ``K eta + C eta_d`` (zero in the psi row).
     ``unbalance_map`` picks ``(u, v, phi, theta, psi)`` of each unbalance node out of ``q``.
+    With bearing coefficient tables (docs/model.md, sect. 12) ``bearing_speeds`` (m,) rad/s holds the
+    table speeds and ``bearing_linear``, ``bearing_damping``, ``bearing_circulatory`` the changes of
+    ``linear``, ``damping`` and ``circulatory`` there from rest, interpolated linearly in ``psi_d``:
+    ``linear(psi_d) = linear + (1 - w) dL_i + w dL_{i+1}`` (``model.interpolation_weights``).
     """
 
     basis: np.ndarray  # (n_dofs, r)
@@ -52,6 +56,10 @@ class RotorDynamics:
     unbalance_eccentricity: np.ndarray  # (n_u,) m
     unbalance_angle: np.ndarray  # (n_u,) rad
     order: int
+    bearing_speeds: np.ndarray = field(default_factory=lambda: np.zeros(0))  # (m,) rad/s; empty: constant
+    bearing_linear: np.ndarray | None = None  # (m, r + 1, 2 r + 2)
+    bearing_damping: np.ndarray | None = None  # (m, r, r)
+    bearing_circulatory: np.ndarray | None = None  # (m, r, r)
 
     @property
     def size(self) -> int:
@@ -74,8 +82,49 @@ class RotorDynamics:
             polar_minus_transverse=self.polar_minus_transverse, axial=self.axial, mass_constant=self.mass_constant,
             linear=self.linear, damping=self.damping, circulatory=self.circulatory, unbalance_map=self.unbalance_map,
             unbalance_mass=self.unbalance_mass, unbalance_eccentricity=self.unbalance_eccentricity,
-            unbalance_angle=self.unbalance_angle,
+            unbalance_angle=self.unbalance_angle, bearing_speeds=self.bearing_speeds,
+            **self._bearing_tables(),
         )
+
+    def _bearing_tables(self) -> dict[str, np.ndarray]:
+        """The bearing tables as the kernel takes them: empty (m = 0) for constant bearings."""
+        if self.bearing_speeds.size:
+            return dict(bearing_linear=self.bearing_linear, bearing_damping=self.bearing_damping,
+                        bearing_circulatory=self.bearing_circulatory)
+        r = self.size
+        return dict(bearing_linear=np.zeros((0, r + 1, 2 * r + 2)), bearing_damping=np.zeros((0, r, r)),
+                    bearing_circulatory=np.zeros((0, r, r)))
+
+    def at_speed(self, name: str, speed) -> np.ndarray:
+        """Operator ``name`` (linear, damping, circulatory or stiffness) at spin speeds ``speed``: (..., rows, cols).
+
+        ``stiffness`` is the symmetric part of the K block of ``linear``.
+        """
+        speed = np.asarray(speed, dtype=float)
+        r = self.size
+        base = self.stiffness if name == "stiffness" else getattr(self, name)
+        if not self.bearing_speeds.size:
+            return np.broadcast_to(base, speed.shape + base.shape)
+        if name == "stiffness":
+            k = self.bearing_linear[:, :r, :r]
+            table = 0.5 * (k + np.swapaxes(k, 1, 2))
+        else:
+            table = getattr(self, "bearing_" + name)
+        i, w = interpolation_weights(self.bearing_speeds, speed)
+        w = w[..., None, None]
+        return base + (1.0 - w) * table[i] + w * table[i + 1]
+
+    def stiffness_rate(self, speed: float) -> np.ndarray:
+        """``dK_s / d psi_d`` (r, r; N s/m per rad) of the interpolated symmetric stiffness; zero outside the table."""
+        r = self.size
+        if not self.bearing_speeds.size:
+            return np.zeros((r, r))
+        s = self.bearing_speeds
+        if not s[0] < speed < s[-1]:
+            return np.zeros((r, r))
+        i = int(np.clip(np.searchsorted(s, speed, side="right") - 1, 0, s.size - 2))
+        k = self.bearing_linear[:, :r, :r]
+        return 0.5 * ((k[i + 1] - k[i]) + (k[i + 1] - k[i]).T) / (s[i + 1] - s[i])
 
     @property
     def spin_inertia(self) -> float:
@@ -115,7 +164,7 @@ class RotorDynamics:
             s = 0.5 * self.axial * (th**2 + ph**2)
             a = a + 2.0 * dj * th * thd * phd + s * ph
             b = b - dj * th * phd**2 + s * th
-        f = -(self.linear @ np.concatenate((q, qd))) - self.fields.T @ np.concatenate((b, a))
+        f = -(self.at_speed("linear", psid) @ np.concatenate((q, qd))) - self.fields.T @ np.concatenate((b, a))
         f[-1] = -float(np.dot(jpg * thd, phd))
         if self.unbalance_mass.size:
             add_unbalances(m, f, q, qd, *self.unbalance_arguments)
@@ -128,7 +177,10 @@ class RotorDynamics:
         g, _, h = self._truncation(th)
         psid = qd[-1]
         kinetic = 0.5 * np.einsum("in,ij,jn->n", qd, self.mass_constant, qd) + psid * (self.polar @ (g * phd))
-        potential = 0.5 * np.einsum("in,ij,jn->n", q[:r], self.stiffness, q[:r])
+        if self.bearing_speeds.size:  # the bearing stiffness at each state's spin speed
+            potential = 0.5 * np.einsum("in,nij,jn->n", q[:r], self.at_speed("stiffness", psid), q[:r])
+        else:
+            potential = 0.5 * np.einsum("in,ij,jn->n", q[:r], self.stiffness, q[:r])
         if h is not None:
             kinetic = kinetic + 0.5 * (self.polar_minus_transverse @ (h * phd * phd))
             stretch = th * th + ph * ph
@@ -138,10 +190,19 @@ class RotorDynamics:
                                                          *self.unbalance_arguments)
         return kinetic, potential
 
-    def dissipation_power(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
-        """Power (W) taken out by bearing damping and cross-coupled stiffness: ``eta_d'(C eta_d + K_skew eta)``."""
+    def dissipation_power(self, q: np.ndarray, qd: np.ndarray, psidd: float = 0.0) -> float:
+        """Power (W) taken out of the lateral motion by the bearings at one state ``(q, q_d)`` and spin
+        acceleration ``psidd`` (rad/s^2): ``eta_d'(C eta_d + K_skew eta) - 1/2 eta' (dK_s/dpsi_d) eta psi_dd``.
+
+        The last term is the power of the bearing stiffness changing with the spin speed (docs/model.md,
+        sect. 12); it vanishes for constant bearings.
+        """
         r = self.size
-        return np.einsum("i...,i...->...", qd[:r], self.damping @ qd[:r] + self.circulatory @ q[:r])
+        psid = qd[-1]
+        power = qd[:r] @ (self.at_speed("damping", psid) @ qd[:r] + self.at_speed("circulatory", psid) @ q[:r])
+        if self.bearing_speeds.size:
+            power -= 0.5 * psidd * (q[:r] @ self.stiffness_rate(psid) @ q[:r])
+        return float(power)
 
     def lateral(self, q: np.ndarray) -> np.ndarray:
         """Nodal ``(u, v, phi, theta)`` (m, rad) from ``q`` (states in columns): ``x = Phi eta``."""
@@ -164,6 +225,8 @@ def reduce(model: RotorModel, basis: np.ndarray) -> RotorDynamics:
     linear[:r, :r] = stiffness + circulatory
     linear[:r, r + 1 : 2 * r + 1] = damping
 
+    tables = _bearing_tables(model, project, r) if model.bearings.tabulated else {}
+
     unbalance_map = np.zeros((u.node.size, 5, r + 1))
     for i, node in enumerate(u.node):
         unbalance_map[i, :4, :r] = basis[[dof(node, c) for c in (U, V, PHI, THETA)], :]
@@ -185,7 +248,19 @@ def reduce(model: RotorModel, basis: np.ndarray) -> RotorDynamics:
         unbalance_eccentricity=u.eccentricity,
         unbalance_angle=u.angle,
         order=model.order,
+        **tables,
     )
+
+
+def _bearing_tables(model: RotorModel, project, r: int) -> dict[str, np.ndarray]:
+    """The reduced changes ``dL_j``, ``dC_j``, ``dK_skew,j`` of the bearing operators at the table speeds."""
+    dk, dc = model.bearing_changes()
+    k, c = np.array([project(a) for a in dk]), np.array([project(a) for a in dc])
+    linear = np.zeros((k.shape[0], r + 1, 2 * r + 2))
+    linear[:, :r, :r] = k
+    linear[:, :r, r + 1 : 2 * r + 1] = c
+    return dict(bearing_speeds=model.bearings.speeds, bearing_linear=linear, bearing_damping=c,
+                bearing_circulatory=0.5 * (k - np.swapaxes(k, 1, 2)))
 
 
 def rigid_spin(model: RotorModel) -> RotorDynamics:

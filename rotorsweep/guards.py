@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .case import Case
+from .case import BEARING_COEFFICIENTS, Case
 from .errors import CaseError, SolverError
 
 DOUBLE = 8  # bytes
@@ -149,8 +149,12 @@ def _quantities(case: Case) -> list[tuple[str, str, float]]:
     for prefix, section in sections:
         items += [(prefix + "length", "length", section.length), (prefix + "radius", "radius", section.radius)]
     for i, bearing in enumerate(case.bearing):
-        items += [(f"bearing.{i}.{k}", "stiffness", getattr(bearing, k)) for k in ("kxx", "kyy", "kxy", "kyx")]
-        items += [(f"bearing.{i}.{c}", "damping", getattr(bearing, c)) for c in ("cxx", "cyy", "cxy", "cyx")]
+        for key in BEARING_COEFFICIENTS:
+            name, value = ("stiffness" if key[0] == "k" else "damping"), getattr(bearing, key)
+            if isinstance(value, tuple):
+                items += [(f"bearing.{i}.{key}.{j}", name, v) for j, v in enumerate(value)]
+            else:
+                items.append((f"bearing.{i}.{key}", name, value))
     return items
 
 

@@ -18,7 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 from .fem import DOFS_PER_NODE, U, V, dof
-from .model import RotorModel
+from .model import RotorModel, interpolation_weights
 
 
 def unbalance_vector(model: RotorModel) -> np.ndarray:
@@ -32,8 +32,14 @@ def unbalance_vector(model: RotorModel) -> np.ndarray:
 
 
 def dynamic_stiffness(model: RotorModel, speeds: np.ndarray) -> np.ndarray:
-    """``Z(Omega) = K - Omega^2 M + i Omega (C + Omega G)`` (N/m), stacked over ``speeds`` (rad/s)."""
+    """``Z(Omega) = K - Omega^2 M + i Omega (C + Omega G)`` (N/m), stacked over ``speeds`` (rad/s).
+
+    ``K`` and ``C`` carry the bearing coefficients at each ``Omega`` (docs/model.md, sect. 12).
+    """
     w = np.asarray(speeds, dtype=float)[:, None, None]
+    if model.bearings.tabulated:  # the bearing coefficients at each speed
+        stiffness, damping = model.stiffness_and_damping_at(w[:, 0, 0])
+        return stiffness - w**2 * model.linear_mass() + 1j * w * (damping + w * model.gyroscopic)
     return model.stiffness - w**2 * model.linear_mass() + 1j * w * (model.damping + w * model.gyroscopic)
 
 
@@ -119,25 +125,44 @@ def response_function(model: RotorModel, basis: np.ndarray | None = None):
     ``Z(W) = K + i W C + W^2 (i G - M)``; with ``basis`` (n_dofs, r) the Galerkin projection on it.
     The finite-element matrices are banded (neighbouring nodes couple), so a large model is solved
     in band storage, ``O(n b^2)`` per speed instead of ``O(n^3)`` (``scipy.linalg.solve_banded``).
+    Bearing coefficient tables add ``(1 - w) (dK_i + i W dC_i) + w (dK_{i+1} + i W dC_{i+1})``
+    (``RotorModel.bearing_changes``), interpolated at each speed.
     """
     project = (lambda a: a) if basis is None else (lambda a: basis.T @ a @ basis)
     stiffness, damping = project(model.stiffness).astype(complex), 1j * project(model.damping)
     quadratic = project(1j * model.gyroscopic - model.linear_mass())
     force = unbalance_vector(model) if basis is None else unbalance_vector(model) @ basis
-    width = bandwidth(stiffness, damping, quadratic)
-    if BANDED_RATIO * width < stiffness.shape[0]:
+    tabulated = model.bearings.tabulated
+    changes = [np.array([project(m) for m in table]) for table in model.bearing_changes()] if tabulated else []
+    width = bandwidth(stiffness, damping, quadratic, *(m for table in changes for m in table))
+    banded = BANDED_RATIO * width < stiffness.shape[0]
+    if banded:
         import scipy.linalg
 
         bands = [_banded(m, width) for m in (stiffness, damping, quadratic)]
+        changes = [_banded(table, width) for table in changes]
+    else:
+        bands = [stiffness, damping, quadratic]
+
+    def operator(w: np.ndarray) -> np.ndarray:
+        z = bands[0] + w[:, None, None] * (bands[1] + w[:, None, None] * bands[2])
+        if tabulated:
+            i, t = interpolation_weights(model.bearings.speeds, w)
+            t = t[:, None, None]
+            dk, dc = changes
+            z = z + (1.0 - t) * (dk[i] + 1j * w[:, None, None] * dc[i]) + t * (dk[i + 1] + 1j * w[:, None, None] * dc[i + 1])
+        return z
+
+    if banded:
 
         def solve(w: np.ndarray) -> np.ndarray:
-            z = bands[0] + w[:, None, None] * (bands[1] + w[:, None, None] * bands[2])
-            return np.array([scipy.linalg.solve_banded((width, width), zk, force, check_finite=False) for zk in z])
+            return np.array([scipy.linalg.solve_banded((width, width), zk, force, check_finite=False)
+                             for zk in operator(w)])
 
     else:
 
         def solve(w: np.ndarray) -> np.ndarray:
-            z = stiffness + w[:, None, None] * (damping + w[:, None, None] * quadratic)
+            z = operator(w)
             return np.linalg.solve(z, np.broadcast_to(force, z.shape[:2])[..., None])[..., 0]
 
     def response(speeds) -> np.ndarray:

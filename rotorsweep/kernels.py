@@ -38,6 +38,10 @@ class KernelOperators(NamedTuple):
     unbalance_mass: np.ndarray  # (n_u,) kg
     unbalance_eccentricity: np.ndarray  # (n_u,) m
     unbalance_angle: np.ndarray  # (n_u,) rad
+    bearing_speeds: np.ndarray  # (m,) rad/s table speeds of the bearing coefficients; empty: constant
+    bearing_linear: np.ndarray  # (m, r + 1, 2 r + 2) change of linear from rest at each table speed
+    bearing_damping: np.ndarray  # (m, r, r) ... of damping
+    bearing_circulatory: np.ndarray  # (m, r, r) ... of circulatory
 
 
 @njit(cache=True)
@@ -166,11 +170,28 @@ def solve_spd(a, b, n):
         b[i] = s / a[i, i]
 
 
+@njit(cache=True)
+def _table_cell(speeds, speed):
+    """Cell ``i``, weight ``w`` and ``1/(s_{i+1} - s_i)`` of linear interpolation at ``speed`` in ``speeds``.
+
+    Outside the table the end values hold: ``w`` is 0 or 1 and the rate (the derivative's factor) is 0.
+    """
+    last = speeds.size - 1
+    if speed <= speeds[0]:
+        return 0, 0.0, 0.0
+    if speed >= speeds[last]:
+        return last - 1, 1.0, 0.0
+    i = np.searchsorted(speeds, speed, side="right") - 1
+    step = speeds[i + 1] - speeds[i]
+    return i, (speed - speeds[i]) / step, 1.0 / step
+
+
 @njit(cache=True, fastmath={"reassoc", "contract"})
 def equations_of_motion(
     y, drive_torque, prescribed_acceleration, load, order,
     fields, polar, inertia_outer, polar_minus_transverse, axial, mass_constant, linear, damping, circulatory,
     unbalance_map, unbalance_mass, unbalance_eccentricity, unbalance_angle,
+    bearing_speeds, bearing_linear, bearing_damping, bearing_circulatory,
 ):
     """First-order right-hand side ``y_d`` of the run-up (same sums as ``RotorDynamics.mass_and_forces``).
 
@@ -182,6 +203,9 @@ def equations_of_motion(
     so the 4th-order inertia ``sum_k (J_p - J_t)_k theta_k^2 phi_k phi_k'`` is one contiguous sum.
     The arguments after ``load`` are the fields of ``KernelOperators``, in its order and by its
     names (``kernel(y, T, a, T_load, *operators)``; a test holds the two lists equal).
+    With bearing tables (``bearing_speeds`` not empty) ``linear``, ``damping`` and ``circulatory``
+    are interpolated at ``psi_d`` between the two table speeds around it (held outside), and the
+    dissipated power gains ``-1/2 eta' (dK_s/dpsi_d) eta psi_dd`` (docs/model.md, sect. 12).
     """
     n = mass_constant.shape[0]
     r = n - 1
@@ -228,11 +252,21 @@ def equations_of_motion(
             for j in range(i, r):
                 m[i, j] += packed[idx]
                 idx += 1
+    tabulated = bearing_speeds.size > 0
+    low = weight = rate = 0.0
+    cell = 0
+    if tabulated:
+        cell, weight, rate = _table_cell(bearing_speeds, psid)
+        low = 1.0 - weight
     for i in range(r):
         m[r, i] = m[i, r]
         acc = 0.0
         for j in range(2 * n):
             acc += linear[i, j] * y[j]
+        if tabulated:
+            lower, upper = bearing_linear[cell], bearing_linear[cell + 1]
+            for j in range(2 * n):
+                acc += (low * lower[i, j] + weight * upper[i, j]) * y[j]
         f[i] -= acc
     f[r] = spin
     if unbalance_mass.size:
@@ -262,6 +296,19 @@ def equations_of_motion(
         for j in range(r):
             row += damping[i, j] * qd[j] + circulatory[i, j] * q[j]
         dissipated += qd[i] * row
+    if tabulated:
+        lower_c, upper_c = bearing_damping[cell], bearing_damping[cell + 1]
+        lower_k, upper_k = bearing_circulatory[cell], bearing_circulatory[cell + 1]
+        lower, upper = bearing_linear[cell], bearing_linear[cell + 1]
+        parametric = 0.0
+        for i in range(r):
+            row = 0.0
+            for j in range(r):
+                row += (low * lower_c[i, j] + weight * upper_c[i, j]) * qd[j]
+                row += (low * lower_k[i, j] + weight * upper_k[i, j]) * q[j]
+                parametric += q[i] * (upper[i, j] - lower[i, j]) * q[j]  # eta' dK eta = eta' dK_s eta
+            dissipated += qd[i] * row
+        dissipated -= 0.5 * rate * parametric * qdd[r]
     out[:n] = qd
     out[n : 2 * n] = qdd
     out[2 * n] = torque * psid

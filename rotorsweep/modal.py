@@ -27,7 +27,7 @@ import scipy.linalg
 from scipy.optimize import brentq, linear_sum_assignment
 
 from .fem import DOFS_PER_NODE, U, V
-from .model import RotorModel
+from .model import RotorModel, interpolation_weights
 
 PLANAR = 1e-6
 """Orbit sense ``|s|`` below which a mode is planar (whirl 0), e.g. anisotropic bearings at rest."""
@@ -167,29 +167,43 @@ class _StateOperators:
     """``A(Omega) = a0 + Omega a1`` in mass-normalised coordinates; ``x = back @ y``.
 
     ``back = L^-T`` is stored complex: numpy's real @ complex stacked matmul bypasses BLAS.
+    With bearing coefficient tables, ``a0`` is the state at rest and ``changes`` (m, 2n, 2n) holds
+    ``[[0, 0], [-dK_j, -dC_j]]`` at the table ``speeds`` (m,), interpolated linearly in ``Omega``.
     """
 
     a0: np.ndarray
     a1: np.ndarray
     back: np.ndarray
+    speeds: np.ndarray | None = None
+    changes: np.ndarray | None = None
+
+    def at(self, speeds: np.ndarray) -> np.ndarray:
+        """``A(Omega)`` stacked over ``speeds`` (n_speeds,) rad/s."""
+        a = self.a0 + speeds[:, None, None] * self.a1
+        if self.speeds is None:
+            return a
+        i, w = interpolation_weights(self.speeds, speeds)
+        w = w[:, None, None]
+        return a + (1.0 - w) * self.changes[i] + w * self.changes[i + 1]
 
 
 def _state_operators(model: RotorModel, basis: np.ndarray | None = None) -> _StateOperators:
     """The first-order operators of the model, or of its projection on a mass-normalised ``basis``."""
     if basis is not None:
-        k, c, g = (basis.T @ a @ basis for a in (model.stiffness, model.damping, model.gyroscopic))
-        zero, eye = np.zeros_like(k), np.eye(k.shape[0])
-        return _StateOperators(
-            a0=np.block([[zero, eye], [-k, -c]]), a1=np.block([[zero, zero], [zero, -g]]), back=basis.astype(complex)
-        )
-    n = model.n_dofs
-    lower = scipy.linalg.cholesky(model.linear_mass(), lower=True)
-    inv = scipy.linalg.solve_triangular(lower, np.eye(n), lower=True)
-    k, c, g = (inv @ a @ inv.T for a in (model.stiffness, model.damping, model.gyroscopic))
-    zero, eye = np.zeros((n, n)), np.eye(n)
+        transform, back = basis.T, basis
+    else:
+        lower = scipy.linalg.cholesky(model.linear_mass(), lower=True)
+        transform = scipy.linalg.solve_triangular(lower, np.eye(model.n_dofs), lower=True)
+        back = transform.T
+    k, c, g = (transform @ a @ transform.T for a in (model.stiffness, model.damping, model.gyroscopic))
+    zero, eye = np.zeros_like(k), np.eye(k.shape[0])
     a0 = np.block([[zero, eye], [-k, -c]])
     a1 = np.block([[zero, zero], [zero, -g]])
-    return _StateOperators(a0=a0, a1=a1, back=inv.T.astype(complex))
+    if not model.bearings.tabulated:
+        return _StateOperators(a0=a0, a1=a1, back=back.astype(complex))
+    changes = np.array([np.block([[zero, zero], [-transform @ dk @ transform.T, -transform @ dc @ transform.T]])
+                        for dk, dc in zip(*model.bearing_changes())])
+    return _StateOperators(a0=a0, a1=a1, back=back.astype(complex), speeds=model.bearings.speeds, changes=changes)
 
 
 @dataclass(frozen=True)
@@ -233,7 +247,7 @@ def _spectrum(ops: _StateOperators, speeds: np.ndarray) -> _Spectrum:
     Modes with ``Im lambda <= sqrt(eps) max|lambda|`` (rigid-body zeros, overdamped) are dropped.
     """
     n = ops.back.shape[1]
-    eigenvalue, vector = np.linalg.eig(ops.a0 + speeds[:, None, None] * ops.a1)
+    eigenvalue, vector = np.linalg.eig(ops.at(speeds))
     scale = np.abs(eigenvalue).max(axis=1)
     floor = np.sqrt(np.finfo(float).eps) * scale[:, None]
     key = np.where(eigenvalue.imag > floor, eigenvalue.imag, np.inf)
@@ -261,7 +275,7 @@ def modes_below(model: RotorModel, frequency: float, speed: float, basis: np.nda
     at the top speed of a run can exceed the count at rest.
     """
     ops = _state_operators(model, basis)
-    eigenvalue = np.linalg.eigvals(ops.a0 + speed * ops.a1)
+    eigenvalue = np.linalg.eigvals(ops.at(np.array([float(speed)]))[0])
     floor = np.sqrt(np.finfo(float).eps) * np.abs(eigenvalue).max()
     return int(np.sum((eigenvalue.imag > floor) & (eigenvalue.imag <= frequency)))
 

@@ -15,7 +15,7 @@ the 2nd-order (linear) parts of those energies:
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -56,22 +56,63 @@ class Unbalances:
     angle: np.ndarray
 
 
+def interpolation_weights(table: np.ndarray, speed: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Index ``i`` and weight ``w`` of linear interpolation in ``table`` (m,) ascending: ``(1 - w) a_i + w a_{i+1}``.
+
+    Outside the table the end values hold (``w`` is clipped to [0, 1]).
+    """
+    speed = np.asarray(speed, dtype=float)
+    i = np.clip(np.searchsorted(table, speed, side="right") - 1, 0, table.size - 2)
+    w = np.clip((speed - table[i]) / (table[i + 1] - table[i]), 0.0, 1.0)
+    return i, w
+
+
 @dataclass(frozen=True)
 class Bearings:
     """Linear bearings on ``node`` (0-based): ``stiffness`` (n, 2, 2) N/m and ``damping`` (n, 2, 2) N s/m.
 
     Bearing ``b`` puts the force ``-(stiffness[b] (u, v) + damping[b] (u_d, v_d))`` (N) on the shaft.
+    With coefficient tables, ``speeds`` (m,) rad/s ascending holds every bearing's table speeds and
+    ``stiffness_table``, ``damping_table`` (m, n, 2, 2) the coefficients there; between them the
+    coefficients are linear in the spin speed, outside them they hold (docs/model.md, sect. 12).
+    ``stiffness`` and ``damping`` are then the coefficients at rest (the reference state).
     """
 
     node: np.ndarray
     stiffness: np.ndarray
     damping: np.ndarray
+    speeds: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    stiffness_table: np.ndarray | None = None
+    damping_table: np.ndarray | None = None
 
-    def forces(self, x: np.ndarray, xd: np.ndarray) -> np.ndarray:
-        """Force (N) of each bearing on the shaft, (2, samples, bearings) for ``x, x_d`` (n_dofs, samples)."""
+    @property
+    def tabulated(self) -> bool:
+        """Whether any coefficient changes with the spin speed."""
+        return self.speeds.size > 0
+
+    def at(self, speed) -> tuple[np.ndarray, np.ndarray]:
+        """Stiffness and damping ``(..., n, 2, 2)`` at spin speeds ``speed`` (rad/s, any shape)."""
+        speed = np.asarray(speed, dtype=float)
+        if not self.tabulated:
+            shape = speed.shape + self.stiffness.shape
+            return np.broadcast_to(self.stiffness, shape), np.broadcast_to(self.damping, shape)
+        i, w = interpolation_weights(self.speeds, speed)
+        w = w[..., None, None, None]
+        mix = lambda table: (1.0 - w) * table[i] + w * table[i + 1]  # noqa: E731
+        return mix(self.stiffness_table), mix(self.damping_table)
+
+    def forces(self, x: np.ndarray, xd: np.ndarray, speed: np.ndarray | None = None) -> np.ndarray:
+        """Force (N) of each bearing on the shaft, (2, samples, bearings) for ``x, x_d`` (n_dofs, samples).
+
+        With coefficient tables, ``speed`` (samples,) rad/s is the spin speed of each sample.
+        """
         u, v = dof(self.node, U), dof(self.node, V)
         uv, uvd = np.stack([x[u], x[v]]), np.stack([xd[u], xd[v]])  # (2, bearings, samples)
-        force = -np.einsum("bij,jbs->ibs", self.stiffness, uv) - np.einsum("bij,jbs->ibs", self.damping, uvd)
+        if self.tabulated:
+            k, c = self.at(speed)  # (samples, bearings, 2, 2)
+            force = -np.einsum("sbij,jbs->ibs", k, uv) - np.einsum("sbij,jbs->ibs", c, uvd)
+        else:
+            force = -np.einsum("bij,jbs->ibs", self.stiffness, uv) - np.einsum("bij,jbs->ibs", self.damping, uvd)
         return np.swapaxes(force, 1, 2)
 
 
@@ -109,6 +150,34 @@ class RotorModel:
     def spin_inertia(self) -> float:
         """Everything the drive turns: ``polar_inertia`` plus the drive's own inertia (kg m^2)."""
         return self.polar_inertia + self.drive_inertia
+
+    def bearing_changes(self) -> tuple[np.ndarray, np.ndarray]:
+        """``dK_j, dC_j`` (m, n_dofs, n_dofs): the assembled bearing stiffness and damping at table speed ``j``
+        minus those at rest, so that ``K(Omega) = K + (1 - w) dK_i + w dK_{i+1}`` (``interpolation_weights``)."""
+        b = self.bearings
+        rest = bearing_matrices(b, self.n_dofs)
+        at = [bearing_matrices(replace(b, stiffness=k, damping=c), self.n_dofs)
+              for k, c in zip(b.stiffness_table, b.damping_table)]
+        return np.array([k - rest[0] for k, _ in at]), np.array([c - rest[1] for _, c in at])
+
+    def stiffness_and_damping_at(self, speeds) -> tuple[np.ndarray, np.ndarray]:
+        """``K(Omega)`` and ``C(Omega)`` (n_speeds, n_dofs, n_dofs) with the bearing coefficients at each speed."""
+        speeds = np.asarray(speeds, dtype=float)
+        if not self.bearings.tabulated:
+            shape = speeds.shape + self.stiffness.shape
+            return np.broadcast_to(self.stiffness, shape), np.broadcast_to(self.damping, shape)
+        dk, dc = self.bearing_changes()
+        i, w = interpolation_weights(self.bearings.speeds, speeds)
+        w = w[..., None, None]
+        return (self.stiffness + (1.0 - w) * dk[i] + w * dk[i + 1], self.damping + (1.0 - w) * dc[i] + w * dc[i + 1])
+
+    def at_speed(self, speed: float) -> RotorModel:
+        """The same rotor with constant bearings: their coefficients at spin ``speed`` (rad/s)."""
+        if not self.bearings.tabulated:
+            return self
+        k, c = self.bearings.at(speed)
+        stiffness, damping = self.stiffness_and_damping_at(speed)
+        return replace(self, bearings=Bearings(self.bearings.node, k, c), stiffness=stiffness, damping=damping)
 
     def linear_mass(self) -> np.ndarray:
         """Mass matrix of the linear model: shaft and disks plus the unbalance masses as point masses."""
@@ -164,12 +233,45 @@ def _gram(rows: np.ndarray, weights: np.ndarray, other: np.ndarray | None = None
     return rows.T @ (weights[:, None] * (rows if other is None else other))
 
 
+def _coefficients(bearing, keys: tuple[str, ...], speeds: np.ndarray) -> np.ndarray:
+    """``[[xx, xy], [yx, yy]]`` of one bearing at ``speeds`` (m,) rad/s: (m, 2, 2); a table is linear in speed."""
+    def values(key: str) -> np.ndarray:
+        value = getattr(bearing, key)
+        if isinstance(value, tuple):
+            return np.interp(speeds, bearing.speeds, value)  # linear inside, end values held outside
+        return np.full(speeds.size, float(value))
+
+    xx, xy, yx, yy = (values(k) for k in keys)
+    return np.stack([np.stack([xx, xy], -1), np.stack([yx, yy], -1)], -2)
+
+
+STIFFNESS_KEYS = ("kxx", "kxy", "kyx", "kyy")
+DAMPING_KEYS = ("cxx", "cxy", "cyx", "cyy")
+
+
 def build_bearings(case: Case, mesh: Mesh) -> Bearings:
-    """Bearing coefficients: force ``-[kxx kxy; kyx kyy] [u; v]`` and likewise for c."""
+    """Bearing coefficients: force ``-[kxx kxy; kyx kyy] [u; v]`` and likewise for c.
+
+    Coefficient tables of all bearings are put on the union of their speeds: each bearing's
+    piecewise-linear law has its corners among them, so it is exactly linear between them.
+    """
+    node = np.asarray(mesh.bearing_nodes, dtype=int)
+    speeds = np.unique(np.concatenate([[0.0]] + [b.speeds for b in case.bearing if b.speeds is not None]))
+    if speeds.size == 1:
+        return Bearings(
+            node=node,
+            stiffness=np.array([[[b.kxx, b.kxy], [b.kyx, b.kyy]] for b in case.bearing], dtype=float),
+            damping=np.array([[[b.cxx, b.cxy], [b.cyx, b.cyy]] for b in case.bearing], dtype=float),
+        )
+    rest = np.zeros(1)
+    table = lambda keys, at: np.stack([_coefficients(b, keys, at) for b in case.bearing], axis=1)  # noqa: E731
     return Bearings(
-        node=np.asarray(mesh.bearing_nodes, dtype=int),
-        stiffness=np.array([[[b.kxx, b.kxy], [b.kyx, b.kyy]] for b in case.bearing], dtype=float),
-        damping=np.array([[[b.cxx, b.cxy], [b.cyx, b.cyy]] for b in case.bearing], dtype=float),
+        node=node,
+        stiffness=table(STIFFNESS_KEYS, rest)[0],
+        damping=table(DAMPING_KEYS, rest)[0],
+        speeds=speeds,
+        stiffness_table=table(STIFFNESS_KEYS, speeds),
+        damping_table=table(DAMPING_KEYS, speeds),
     )
 
 

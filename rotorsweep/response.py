@@ -76,13 +76,20 @@ def bearing_forces(bearings: Bearings, speeds: np.ndarray, x: np.ndarray) -> np.
     """Complex 1X forces ``-(K_b + i W C_b) X_b`` (N) of the bearings on the shaft, (n_speeds, bearings, 2)."""
     at = np.stack([x[:, dof(bearings.node, U)], x[:, dof(bearings.node, V)]], axis=-1)  # (speeds, bearings, 2)
     w = np.asarray(speeds, dtype=float)[:, None, None, None]
-    impedance = bearings.stiffness[None] + 1j * w * bearings.damping[None]  # (speeds, bearings, 2, 2)
+    stiffness, damping = bearings.at(w[:, 0, 0, 0])  # the coefficients at each speed: (speeds, bearings, 2, 2)
+    impedance = stiffness + 1j * w * damping
     return -np.einsum("sbij,sbj->sbi", impedance, at)
 
 
 def resistive_torque(model: RotorModel, speeds: np.ndarray, x: np.ndarray) -> np.ndarray:
     """``T_res = W/2 X^H C X + 1/2 Im(X^H K_skew X)`` (N m) of the steady whirls ``x`` (n_speeds, n_dofs) m."""
     speeds = np.asarray(speeds, dtype=float)
+    if model.bearings.tabulated:  # the bearing coefficients at each speed
+        stiffness, damping = model.stiffness_and_damping_at(speeds)
+        skew = 0.5 * (stiffness - np.swapaxes(stiffness, 1, 2))
+        damped = np.einsum("si,sij,sj->s", np.conj(x), damping, x).real
+        circulatory = np.einsum("si,sij,sj->s", np.conj(x), skew, x).imag
+        return 0.5 * speeds * damped + 0.5 * circulatory
     skew = 0.5 * (model.stiffness - model.stiffness.T)
     damped = np.einsum("si,ij,sj->s", np.conj(x), model.damping, x).real
     circulatory = np.einsum("si,ij,sj->s", np.conj(x), skew, x).imag

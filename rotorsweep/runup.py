@@ -134,7 +134,7 @@ class Sampler:
             dx, dxd = self.residual.correction(q[-1], qd[-1], psidd)
             x, xd = x + dx, xd + dxd
         kinetic, potential = dyn.energies(q, qd)
-        force = self.bearings.forces(x, xd)
+        force = self.bearings.forces(x, xd, qd[-1])
         return self.problem.sample_torques(chunk.t, chunk.y, chunk.motion) | {
             "spin/angle": q[-1],
             "spin/speed": qd[-1],

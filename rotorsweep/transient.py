@@ -226,7 +226,7 @@ class RunupProblem:
             etadd = np.linalg.solve(m[:-1, :-1], f[:-1] - m[:-1, -1] * prescribed_acceleration)
             qdd = np.append(etadd, prescribed_acceleration)
             torque = float(m[-1] @ qdd - f[-1] + load)
-        dissipated = float(self.dynamics.dissipation_power(q, qd))
+        dissipated = self.dynamics.dissipation_power(q, qd, float(qdd[-1]))
         return np.concatenate((qd, qdd, (torque * qd[-1], load * qd[-1], dissipated), np.zeros(y.size - 2 * q.size - 3)))
 
     def absolute_tolerance(self, atol: float, basis_scale: float, frequency: float) -> np.ndarray:
