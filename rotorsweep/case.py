@@ -534,7 +534,10 @@ def _unknown_key(loc: tuple[str | int, ...]) -> str:
 
 def _without_member_tags(loc: tuple[str | int, ...]) -> tuple[str | int, ...]:
     """``loc`` without the names pydantic gives the members of a union (``constrained-float``, ``tuple[...]``)."""
-    return tuple(part for part in loc if isinstance(part, int) or (part.isidentifier() and part != "float"))
+    def member(part: str | int) -> bool:
+        return isinstance(part, str) and (part == "float" or part.startswith(("tuple[", "constrained-")))
+
+    return tuple(part for part in loc if not member(part))
 
 
 def _describe(error: Mapping[str, Any]) -> str:

@@ -186,6 +186,32 @@ def _table_cell(speeds, speed):
     return i, (speed - speeds[i]) / step, 1.0 / step
 
 
+@njit(cache=True)
+def _add_bearing_change(f, y, lower, upper, low, weight):
+    """``f[:r] -= ((1 - w) dL_i + w dL_{i+1}) y``: the bearing operators' change from rest at this speed."""
+    for i in range(lower.shape[0] - 1):
+        acc = 0.0
+        for j in range(lower.shape[1]):
+            acc += (low * lower[i, j] + weight * upper[i, j]) * y[j]
+        f[i] -= acc
+
+
+@njit(cache=True)
+def _bearing_change_power(q, qd, psidd, lower_c, upper_c, lower_k, upper_k, lower, upper, low, weight, rate):
+    """Dissipated power of the bearings' change from rest: ``eta_d' (dC eta_d + dK_skew eta)`` at the
+    interpolated speed, minus ``1/2 eta' (dK_s/dpsi_d) eta psi_dd`` (``rate = 1/(s_{i+1} - s_i)``)."""
+    r = lower_c.shape[0]
+    power = parametric = 0.0
+    for i in range(r):
+        row = 0.0
+        for j in range(r):
+            row += (low * lower_c[i, j] + weight * upper_c[i, j]) * qd[j]
+            row += (low * lower_k[i, j] + weight * upper_k[i, j]) * q[j]
+            parametric += q[i] * (upper[i, j] - lower[i, j]) * q[j]  # eta' dK eta = eta' dK_s eta
+        power += qd[i] * row
+    return power - 0.5 * rate * parametric * psidd
+
+
 @njit(cache=True, fastmath={"reassoc", "contract"})
 def equations_of_motion(
     y, drive_torque, prescribed_acceleration, load, order,
@@ -263,11 +289,9 @@ def equations_of_motion(
         acc = 0.0
         for j in range(2 * n):
             acc += linear[i, j] * y[j]
-        if tabulated:
-            lower, upper = bearing_linear[cell], bearing_linear[cell + 1]
-            for j in range(2 * n):
-                acc += (low * lower[i, j] + weight * upper[i, j]) * y[j]
         f[i] -= acc
+    if tabulated:
+        _add_bearing_change(f, y, bearing_linear[cell], bearing_linear[cell + 1], low, weight)
     f[r] = spin
     if unbalance_mass.size:
         add_unbalances(m, f, q, qd, unbalance_map, unbalance_mass, unbalance_eccentricity, unbalance_angle)
@@ -297,18 +321,10 @@ def equations_of_motion(
             row += damping[i, j] * qd[j] + circulatory[i, j] * q[j]
         dissipated += qd[i] * row
     if tabulated:
-        lower_c, upper_c = bearing_damping[cell], bearing_damping[cell + 1]
-        lower_k, upper_k = bearing_circulatory[cell], bearing_circulatory[cell + 1]
-        lower, upper = bearing_linear[cell], bearing_linear[cell + 1]
-        parametric = 0.0
-        for i in range(r):
-            row = 0.0
-            for j in range(r):
-                row += (low * lower_c[i, j] + weight * upper_c[i, j]) * qd[j]
-                row += (low * lower_k[i, j] + weight * upper_k[i, j]) * q[j]
-                parametric += q[i] * (upper[i, j] - lower[i, j]) * q[j]  # eta' dK eta = eta' dK_s eta
-            dissipated += qd[i] * row
-        dissipated -= 0.5 * rate * parametric * qdd[r]
+        dissipated += _bearing_change_power(
+            q, qd, qdd[r], bearing_damping[cell], bearing_damping[cell + 1], bearing_circulatory[cell],
+            bearing_circulatory[cell + 1], bearing_linear[cell], bearing_linear[cell + 1], low, weight, rate,
+        )
     out[:n] = qd
     out[n : 2 * n] = qdd
     out[2 * n] = torque * psid

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
+from .fem import U, V, dof
 from .harmonic import translation_axes, unit_response
 from .model import RotorModel
 
@@ -57,12 +58,51 @@ def modal_basis(model: RotorModel, cutoff: float | None, min_modes: int = 2) -> 
     """Mass-normalised undamped modes at rest below ``cutoff`` (rad/s); the identity if it is None.
 
     At least ``min_modes`` modes are kept (all if the model has fewer), and never half a pair.
+    With bearing coefficient tables the modes are enriched by the bearings' attachment modes
+    (:func:`with_attachment_modes`).
     """
     if cutoff is None:
         return np.eye(model.n_dofs)
     frequencies, vectors = undamped_modes(model)
     count = max(min_modes, int(np.sum(frequencies <= cutoff)))
-    return vectors[:, : whole_pairs(frequencies, count)]
+    return with_attachment_modes(model, vectors[:, : whole_pairs(frequencies, count)])
+
+
+DEPENDENT = 1e-10  # an attachment mode whose part outside the kept modes is below this (mass norm) adds nothing
+
+
+def attachment_modes(model: RotorModel) -> np.ndarray:
+    """Static deflections ``K_s^-1 e`` (n_dofs, 2 bearings) under a unit force at each bearing's u and v.
+
+    ``K_s`` is the symmetric stiffness at rest; a rotor free at rest takes the least-squares solution.
+    """
+    nodes = model.bearings.node
+    forces = np.zeros((model.n_dofs, 2 * nodes.size))
+    columns = np.arange(2 * nodes.size)
+    forces[np.concatenate([dof(nodes, U), dof(nodes, V)]), columns] = 1.0
+    k = model.stiffness
+    return np.linalg.lstsq(0.5 * (k + k.T), forces, rcond=None)[0]
+
+
+def with_attachment_modes(model: RotorModel, basis: np.ndarray) -> np.ndarray:
+    """``basis`` (mass-normalised modes at rest) enriched for bearings whose coefficients change with speed.
+
+    A change ``dK_b`` of the bearing stiffness acts only on the bearings' (u, v): the static answer to a
+    force there is the attachment mode.  Modes and attachment modes span the low modes of every bearing
+    state; the span is returned as its Ritz vectors ``K_s X = omega^2 M X`` at rest, mass-normalised and
+    ascending, so the kept basis is still one of (approximate) modes.  Constant bearings: ``basis``.
+    """
+    if not model.bearings.tabulated:
+        return basis
+    mass = model.linear_mass()
+    extra = attachment_modes(model)
+    extra = extra - basis @ (basis.T @ mass @ extra)  # the part the modes do not hold
+    gram, rotation = scipy.linalg.eigh(extra.T @ mass @ extra)
+    keep = gram > DEPENDENT * gram.max()
+    span = np.hstack([basis, extra @ (rotation[:, keep] / np.sqrt(gram[keep]))])  # mass-orthonormal
+    k = model.stiffness
+    _, ritz = scipy.linalg.eigh(span.T @ (0.5 * (k + k.T)) @ span)
+    return span @ ritz
 
 
 @dataclass(frozen=True)
@@ -167,7 +207,7 @@ def complete_basis(
     full_table, full_checks = unit_response(model, table_speeds(low, high)), unit_response(model, checks)
     full_static = unit_response(model, [0.0])[0] if held else None
     while True:
-        basis = vectors[:, :count]
+        basis = with_attachment_modes(model, vectors[:, :count])
         residual = residual_response(model, basis, low, high, full_table)
         error = float(completeness_error(model, basis, residual, checks, full_checks).max())
         static = static_error(model, basis, full_static) if held else 0.0
