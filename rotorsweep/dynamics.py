@@ -177,10 +177,13 @@ class RotorDynamics:
         g, _, h = self._truncation(th)
         psid = qd[-1]
         kinetic = 0.5 * np.einsum("in,ij,jn->n", qd, self.mass_constant, qd) + psid * (self.polar @ (g * phd))
-        if self.bearing_speeds.size:  # the bearing stiffness at each state's spin speed
-            potential = 0.5 * np.einsum("in,nij,jn->n", q[:r], self.at_speed("stiffness", psid), q[:r])
-        else:
-            potential = 0.5 * np.einsum("in,ij,jn->n", q[:r], self.stiffness, q[:r])
+        potential = 0.5 * np.einsum("in,ij,jn->n", q[:r], self.stiffness, q[:r])
+        if self.bearing_speeds.size:  # plus the bearing stiffness's change at each state's spin speed
+            change = self.bearing_linear[:, :r, :r]
+            forms = np.sum(q[:r][None] * (change @ q[:r]), axis=1)  # eta' dK_j eta: (m, n)
+            i, w = interpolation_weights(self.bearing_speeds, psid)
+            columns = np.arange(psid.size)
+            potential = potential + 0.5 * ((1.0 - w) * forms[i, columns] + w * forms[i + 1, columns])
         if h is not None:
             kinetic = kinetic + 0.5 * (self.polar_minus_transverse @ (h * phd * phd))
             stretch = th * th + ph * ph

@@ -243,16 +243,25 @@ def step_estimate(revolutions: float, duration: float, fastest: float, explicit:
 
 
 def fastest_eigenvalue(dynamics) -> float:
-    """Largest |eigenvalue| (1/s) of the linear reduced rotor at rest: stiffness, damping and circulatory terms."""
+    """Largest |eigenvalue| (1/s) of the linear reduced rotor at rest: stiffness, damping and circulatory terms.
+
+    With bearing coefficient tables, the largest over the bearing states at the table speeds.
+    """
     r = dynamics.size
     mass = dynamics.mass_constant[:r, :r]
+    states = [(dynamics.stiffness + dynamics.circulatory, dynamics.damping)]
+    for speed in dynamics.bearing_speeds:
+        states.append((dynamics.at_speed("stiffness", speed) + dynamics.at_speed("circulatory", speed),
+                       dynamics.at_speed("damping", speed)))
+    fastest = 0.0
     with np.errstate(all="ignore"):
-        stiffness = np.linalg.solve(mass, dynamics.stiffness + dynamics.circulatory)
-        damping = np.linalg.solve(mass, dynamics.damping)
-        state = np.block([[np.zeros((r, r)), np.eye(r)], [-stiffness, -damping]])
-        if not np.all(np.isfinite(state)):
-            return math.inf
-        return float(np.abs(np.linalg.eigvals(state)).max())
+        for k, c in states:
+            stiffness, damping = np.linalg.solve(mass, k), np.linalg.solve(mass, c)
+            state = np.block([[np.zeros((r, r)), np.eye(r)], [-stiffness, -damping]])
+            if not np.all(np.isfinite(state)):
+                return math.inf
+            fastest = max(fastest, float(np.abs(np.linalg.eigvals(state)).max()))
+    return fastest
 
 
 @dataclass(frozen=True)

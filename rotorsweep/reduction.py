@@ -25,7 +25,6 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
-from .fem import U, V, dof
 from .harmonic import translation_axes, unit_response
 from .model import RotorModel
 
@@ -58,50 +57,48 @@ def modal_basis(model: RotorModel, cutoff: float | None, min_modes: int = 2) -> 
     """Mass-normalised undamped modes at rest below ``cutoff`` (rad/s); the identity if it is None.
 
     At least ``min_modes`` modes are kept (all if the model has fewer), and never half a pair.
-    With bearing coefficient tables the modes are enriched by the bearings' attachment modes
-    (:func:`with_attachment_modes`).
+    With bearing coefficient tables the modes are enriched by those of the other bearing states
+    (:func:`with_bearing_states`).
     """
     if cutoff is None:
         return np.eye(model.n_dofs)
     frequencies, vectors = undamped_modes(model)
     count = max(min_modes, int(np.sum(frequencies <= cutoff)))
-    return with_attachment_modes(model, vectors[:, : whole_pairs(frequencies, count)])
+    return with_bearing_states(model, vectors[:, : whole_pairs(frequencies, count)])
 
 
-DEPENDENT = 1e-10  # an attachment mode whose part outside the kept modes is below this (mass norm) adds nothing
+DEPENDENT = 1e-5  # relative mass norm below which a mode of another bearing state adds nothing to a basis
 
 
-def attachment_modes(model: RotorModel) -> np.ndarray:
-    """Static deflections ``K_s^-1 e`` (n_dofs, 2 bearings) under a unit force at each bearing's u and v.
-
-    ``K_s`` is the symmetric stiffness at rest; a rotor free at rest takes the least-squares solution.
-    """
-    nodes = model.bearings.node
-    forces = np.zeros((model.n_dofs, 2 * nodes.size))
-    columns = np.arange(2 * nodes.size)
-    forces[np.concatenate([dof(nodes, U), dof(nodes, V)]), columns] = 1.0
-    k = model.stiffness
-    return np.linalg.lstsq(0.5 * (k + k.T), forces, rcond=None)[0]
-
-
-def with_attachment_modes(model: RotorModel, basis: np.ndarray) -> np.ndarray:
+def with_bearing_states(model: RotorModel, basis: np.ndarray, tolerance: float = DEPENDENT) -> np.ndarray:
     """``basis`` (mass-normalised modes at rest) enriched for bearings whose coefficients change with speed.
 
-    A change ``dK_b`` of the bearing stiffness acts only on the bearings' (u, v): the static answer to a
-    force there is the attachment mode.  Modes and attachment modes span the low modes of every bearing
-    state; the span is returned as its Ritz vectors ``K_s X = omega^2 M X`` at rest, mass-normalised and
-    ascending, so the kept basis is still one of (approximate) modes.  Constant bearings: ``basis``.
+    The run's bearing stiffness moves through every state of the table; the undamped modes of each
+    state ``K_s(Omega_j) X = omega^2 M X`` up to the highest frequency of ``basis`` are taken, the part
+    of each that the basis already holds is removed, and what is left of mass norm above ``tolerance``
+    (the mode is unit) is added.  The span is returned as its Ritz vectors at rest, mass-normalised and
+    ascending.  The added directions are the small differences between the states' mode shapes, so
+    their Ritz frequencies lie far above the band of ``basis`` and shorten the explicit integrator's
+    step: the run adds only what its completeness tolerance needs.
+    Constant bearings (or a table of equal values): ``basis`` itself.
     """
     if not model.bearings.tabulated:
         return basis
     mass = model.linear_mass()
-    extra = attachment_modes(model)
-    extra = extra - basis @ (basis.T @ mass @ extra)  # the part the modes do not hold
-    gram, rotation = scipy.linalg.eigh(extra.T @ mass @ extra)
-    keep = gram > DEPENDENT * gram.max()
-    span = np.hstack([basis, extra @ (rotation[:, keep] / np.sqrt(gram[keep]))])  # mass-orthonormal
-    k = model.stiffness
-    _, ritz = scipy.linalg.eigh(span.T @ (0.5 * (k + k.T)) @ span)
+    k_rest = model.stiffness
+    top = float(np.max(np.einsum("ij,ik,kj->j", basis, 0.5 * (k_rest + k_rest.T), basis)))  # omega^2 of basis
+    stiffness, _ = model.stiffness_and_damping_at(model.bearings.speeds)
+    span = basis
+    for k in stiffness:
+        w2, vectors = scipy.linalg.eigh(0.5 * (k + k.T), mass)
+        extra = vectors[:, w2 <= top * (1.0 + PAIR_TOLERANCE)]
+        extra = extra - span @ (span.T @ mass @ extra)  # the part the span does not hold
+        gram, rotation = scipy.linalg.eigh(extra.T @ mass @ extra)
+        keep = gram > tolerance**2
+        span = np.hstack([span, extra @ (rotation[:, keep] / np.sqrt(gram[keep]))])  # mass-orthonormal
+    if span.shape[1] == basis.shape[1]:
+        return basis
+    _, ritz = scipy.linalg.eigh(span.T @ (0.5 * (k_rest + k_rest.T)) @ span)
     return span @ ritz
 
 
@@ -207,7 +204,7 @@ def complete_basis(
     full_table, full_checks = unit_response(model, table_speeds(low, high)), unit_response(model, checks)
     full_static = unit_response(model, [0.0])[0] if held else None
     while True:
-        basis = with_attachment_modes(model, vectors[:, :count])
+        basis = with_bearing_states(model, vectors[:, :count], tolerance)
         residual = residual_response(model, basis, low, high, full_table)
         error = float(completeness_error(model, basis, residual, checks, full_checks).max())
         static = static_error(model, basis, full_static) if held else 0.0

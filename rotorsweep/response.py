@@ -480,7 +480,8 @@ def isotropic_bearings(bearings: Bearings) -> bool:
     def invariant(m: np.ndarray) -> np.ndarray:
         return np.isclose(m[:, 0, 0], m[:, 1, 1]) & np.isclose(m[:, 0, 1], -m[:, 1, 0])
 
-    return bool(np.all(invariant(bearings.stiffness)) and np.all(invariant(bearings.damping)))
+    tables = (bearings.stiffness_table, bearings.damping_table) if bearings.tabulated else ()
+    return all(bool(np.all(invariant(m.reshape(-1, 2, 2)))) for m in (bearings.stiffness, bearings.damping, *tables))
 
 
 def whirl_balance(dynamics, speed: float, modal: np.ndarray) -> tuple[np.ndarray, float]:

@@ -199,6 +199,10 @@ def nonlinear_response(case: Case, model: RotorModel, criticals: np.ndarray, top
 
     if case.model.order != 4:
         return NonlinearResult("model.order = 2: the response is linear; no nonlinear branches", [], None)
+    if model.bearings.tabulated:
+        return NonlinearResult(
+            "bearing coefficients that change with speed: only the linear response is given", [], None
+        )
     if not isotropic_bearings(model.bearings):
         return NonlinearResult(
             "anisotropic bearings: the steady whirl is not circular, only the linear response is given", [], None

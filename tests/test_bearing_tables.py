@@ -234,7 +234,7 @@ def test_modal_run_converges_to_the_full_run(tmp_path, monkeypatch):
     keys = ("response/u", "response/v", "bearing/force_x", "bearing/force_y")
     error = {k: np.abs(modal_run[k][()] - full[k][()]).max() / np.abs(full[k][()]).max() for k in keys}
     assert max(error[k] for k in keys[:2]) < 5e-4 and max(error[k] for k in keys[2:]) < 2e-3
-    monkeypatch.setattr(reduction, "with_attachment_modes", lambda model, basis: basis)
+    monkeypatch.setattr(reduction, "with_bearing_states", lambda model, basis, tolerance=0.0: basis)
     bare = run("modal", "bare.h5")
     assert bare.attrs["modes_kept"] == modal_run.attrs["modes_kept"]
     worse = np.abs(bare["response/v"][()] - full["response/v"][()]).max() / np.abs(full["response/v"][()]).max()
