@@ -3,7 +3,7 @@
 1. The compiled right-hand side per call: the paper rotor's reduced operators with constant
    bearings, and the same operators with a coefficient table of 8 speeds (the kernel then
    interpolates the bearing operators at the spin speed and adds their parametric power).
-2. Whole run-ups (``run_case`` in a fresh subprocess, ``--repeat`` times, median wall time):
+2. Whole run-ups (``run_case`` in a fresh subprocess, ``--repeat`` times, least wall time):
    the paper case; the paper case with its coefficients given as constant 8-point tables (the
    same physics through the table path); and
    ``cases/fluid_film_bearings.toml``, against the same case with its coefficients frozen at their
@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import statistics
 import subprocess
 import sys
 import time
@@ -128,7 +127,7 @@ def main() -> None:
             text = subprocess.run([sys.executable, __file__, "--one", str(case), json.dumps(overrides)],
                                   capture_output=True, text=True, check=True, cwd=ROOT).stdout
             runs.append(json.loads(text.splitlines()[-1]))
-        wall = statistics.median(r["wall"] for r in runs)
+        wall = min(r["wall"] for r in runs)  # the least disturbed run: the machine is shared
         r = runs[-1]
         per_call = wall / r["nfev"] * 1e6
         base = base or wall

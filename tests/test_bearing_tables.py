@@ -153,7 +153,7 @@ def test_jeffcott_critical_is_the_crossing_of_the_stiffness_law(jeffcott):
 
     closed = brentq(excess, 1.0, 80.0, xtol=1e-12)
     assert closed > 1.3 * rotor.omega_d
-    np.testing.assert_allclose(found[0], closed, rtol=2e-4)  # the shaft's mass and flexibility: ~1e-4
+    np.testing.assert_allclose(found[0], closed, rtol=1e-5)  # the shaft is not quite rigid: 8e-7
     frozen = modal.critical_speeds(model.at_speed(found[0]), 80.0).forward  # the same root, frozen there
     np.testing.assert_allclose(frozen[0], found[0], rtol=1e-7)  # the nearly degenerate pair: ~sqrt(eps) rounding
     campbell = modal.campbell(model, [0.0, found[0]], 2)  # the Campbell diagram at that speed crosses 1X
@@ -223,8 +223,8 @@ def test_energy_ledger_closes_through_the_table():
 
 
 def test_modal_run_converges_to_the_full_run(tmp_path, monkeypatch):
-    """Kept modes + attachment modes: bearing loads and every node's response against the full FE run;
-    the same number of modes without the attachment modes is 20 to 70 times worse."""
+    """Modes at rest + those of the other bearing states: bearing loads and every node's response against the full FE run;
+    the same number of modes at rest without the other bearing states' modes is about 80 times worse."""
     tight = {"rtol": 1e-9, "atol": 1e-12}
 
     def run(method, name):
