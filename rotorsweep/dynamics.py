@@ -23,7 +23,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from .fem import PHI, THETA, U, V, dof
-from .kernels import KernelOperators, add_unbalances, unbalance_kinetic_energy
+from .kernels import BearingTables, KernelOperators, add_unbalances, unbalance_kinetic_energy
 from .model import RotorModel, interpolation_weights
 
 
@@ -82,18 +82,14 @@ class RotorDynamics:
             polar_minus_transverse=self.polar_minus_transverse, axial=self.axial, mass_constant=self.mass_constant,
             linear=self.linear, damping=self.damping, circulatory=self.circulatory, unbalance_map=self.unbalance_map,
             unbalance_mass=self.unbalance_mass, unbalance_eccentricity=self.unbalance_eccentricity,
-            unbalance_angle=self.unbalance_angle, bearing_speeds=self.bearing_speeds,
-            **self._bearing_tables(),
+            unbalance_angle=self.unbalance_angle,
         )
 
-    def _bearing_tables(self) -> dict[str, np.ndarray]:
-        """The bearing tables as the kernel takes them: empty (m = 0) for constant bearings."""
-        if self.bearing_speeds.size:
-            return dict(bearing_linear=self.bearing_linear, bearing_damping=self.bearing_damping,
-                        bearing_circulatory=self.bearing_circulatory)
-        r = self.size
-        return dict(bearing_linear=np.zeros((0, r + 1, 2 * r + 2)), bearing_damping=np.zeros((0, r, r)),
-                    bearing_circulatory=np.zeros((0, r, r)))
+    def bearing_tables(self) -> BearingTables | None:
+        """The bearing tables ``kernels.equations_of_motion_tabulated`` takes; None for constant bearings."""
+        if not self.bearing_speeds.size:
+            return None
+        return BearingTables(self.bearing_speeds, self.bearing_linear, self.bearing_damping, self.bearing_circulatory)
 
     def at_speed(self, name: str, speed) -> np.ndarray:
         """Operator ``name`` (linear, damping, circulatory or stiffness) at spin speeds ``speed``: (..., rows, cols).

@@ -38,10 +38,20 @@ class KernelOperators(NamedTuple):
     unbalance_mass: np.ndarray  # (n_u,) kg
     unbalance_eccentricity: np.ndarray  # (n_u,) m
     unbalance_angle: np.ndarray  # (n_u,) rad
-    bearing_speeds: np.ndarray  # (m,) rad/s table speeds of the bearing coefficients; empty: constant
-    bearing_linear: np.ndarray  # (m, r + 1, 2 r + 2) change of linear from rest at each table speed
-    bearing_damping: np.ndarray  # (m, r, r) ... of damping
-    bearing_circulatory: np.ndarray  # (m, r, r) ... of circulatory
+
+
+class BearingTables(NamedTuple):
+    """Bearing coefficients that change with the spin speed, reduced (docs/model.md, sect. 12).
+
+    The changes from rest of ``linear``, ``damping`` and ``circulatory`` at the table speeds,
+    interpolated linearly in ``psi_d`` by ``equations_of_motion_tabulated``, which takes them after
+    the fields of ``KernelOperators`` (a test holds the lists equal).
+    """
+
+    bearing_speeds: np.ndarray  # (m,) rad/s, ascending
+    bearing_linear: np.ndarray  # (m, r + 1, 2 r + 2)
+    bearing_damping: np.ndarray  # (m, r, r)
+    bearing_circulatory: np.ndarray  # (m, r, r)
 
 
 @njit(cache=True)
@@ -170,54 +180,11 @@ def solve_spd(a, b, n):
         b[i] = s / a[i, i]
 
 
-@njit(cache=True)
-def _table_cell(speeds, speed):
-    """Cell ``i``, weight ``w`` and ``1/(s_{i+1} - s_i)`` of linear interpolation at ``speed`` in ``speeds``.
-
-    Outside the table the end values hold: ``w`` is 0 or 1 and the rate (the derivative's factor) is 0.
-    """
-    last = speeds.size - 1
-    if speed <= speeds[0]:
-        return 0, 0.0, 0.0
-    if speed >= speeds[last]:
-        return last - 1, 1.0, 0.0
-    i = np.searchsorted(speeds, speed, side="right") - 1
-    step = speeds[i + 1] - speeds[i]
-    return i, (speed - speeds[i]) / step, 1.0 / step
-
-
-@njit(cache=True)
-def _add_bearing_change(f, y, lower, upper, low, weight):
-    """``f[:r] -= ((1 - w) dL_i + w dL_{i+1}) y``: the bearing operators' change from rest at this speed."""
-    for i in range(lower.shape[0] - 1):
-        acc = 0.0
-        for j in range(lower.shape[1]):
-            acc += (low * lower[i, j] + weight * upper[i, j]) * y[j]
-        f[i] -= acc
-
-
-@njit(cache=True)
-def _bearing_change_power(q, qd, psidd, lower_c, upper_c, lower_k, upper_k, lower, upper, low, weight, rate):
-    """Dissipated power of the bearings' change from rest: ``eta_d' (dC eta_d + dK_skew eta)`` at the
-    interpolated speed, minus ``1/2 eta' (dK_s/dpsi_d) eta psi_dd`` (``rate = 1/(s_{i+1} - s_i)``)."""
-    r = lower_c.shape[0]
-    power = parametric = 0.0
-    for i in range(r):
-        row = 0.0
-        for j in range(r):
-            row += (low * lower_c[i, j] + weight * upper_c[i, j]) * qd[j]
-            row += (low * lower_k[i, j] + weight * upper_k[i, j]) * q[j]
-            parametric += q[i] * (upper[i, j] - lower[i, j]) * q[j]  # eta' dK eta = eta' dK_s eta
-        power += qd[i] * row
-    return power - 0.5 * rate * parametric * psidd
-
-
 @njit(cache=True, fastmath={"reassoc", "contract"})
 def equations_of_motion(
     y, drive_torque, prescribed_acceleration, load, order,
     fields, polar, inertia_outer, polar_minus_transverse, axial, mass_constant, linear, damping, circulatory,
     unbalance_map, unbalance_mass, unbalance_eccentricity, unbalance_angle,
-    bearing_speeds, bearing_linear, bearing_damping, bearing_circulatory,
 ):
     """First-order right-hand side ``y_d`` of the run-up (same sums as ``RotorDynamics.mass_and_forces``).
 
@@ -229,9 +196,6 @@ def equations_of_motion(
     so the 4th-order inertia ``sum_k (J_p - J_t)_k theta_k^2 phi_k phi_k'`` is one contiguous sum.
     The arguments after ``load`` are the fields of ``KernelOperators``, in its order and by its
     names (``kernel(y, T, a, T_load, *operators)``; a test holds the two lists equal).
-    With bearing tables (``bearing_speeds`` not empty) ``linear``, ``damping`` and ``circulatory``
-    are interpolated at ``psi_d`` between the two table speeds around it (held outside), and the
-    dissipated power gains ``-1/2 eta' (dK_s/dpsi_d) eta psi_dd`` (docs/model.md, sect. 12).
     """
     n = mass_constant.shape[0]
     r = n - 1
@@ -278,20 +242,12 @@ def equations_of_motion(
             for j in range(i, r):
                 m[i, j] += packed[idx]
                 idx += 1
-    tabulated = bearing_speeds.size > 0
-    low = weight = rate = 0.0
-    cell = 0
-    if tabulated:
-        cell, weight, rate = _table_cell(bearing_speeds, psid)
-        low = 1.0 - weight
     for i in range(r):
         m[r, i] = m[i, r]
         acc = 0.0
         for j in range(2 * n):
             acc += linear[i, j] * y[j]
         f[i] -= acc
-    if tabulated:
-        _add_bearing_change(f, y, bearing_linear[cell], bearing_linear[cell + 1], low, weight)
     f[r] = spin
     if unbalance_mass.size:
         add_unbalances(m, f, q, qd, unbalance_map, unbalance_mass, unbalance_eccentricity, unbalance_angle)
@@ -320,14 +276,61 @@ def equations_of_motion(
         for j in range(r):
             row += damping[i, j] * qd[j] + circulatory[i, j] * q[j]
         dissipated += qd[i] * row
-    if tabulated:
-        dissipated += _bearing_change_power(
-            q, qd, qdd[r], bearing_damping[cell], bearing_damping[cell + 1], bearing_circulatory[cell],
-            bearing_circulatory[cell + 1], bearing_linear[cell], bearing_linear[cell + 1], low, weight, rate,
-        )
     out[:n] = qd
     out[n : 2 * n] = qdd
     out[2 * n] = torque * psid
     out[2 * n + 1] = load * psid
     out[2 * n + 2] = dissipated
+    return out
+
+
+@njit(cache=True)
+def table_cell(speeds, speed):
+    """Cell ``i``, weight ``w`` and ``1/(s_{i+1} - s_i)`` of linear interpolation at ``speed`` in ``speeds``.
+
+    Outside the table the end values hold: ``w`` is 0 or 1 and the rate (the slope's factor) is 0.
+    """
+    last = speeds.size - 1
+    if speed <= speeds[0]:
+        return 0, 0.0, 0.0
+    if speed >= speeds[last]:
+        return last - 1, 1.0, 0.0
+    i = np.searchsorted(speeds, speed, side="right") - 1
+    step = speeds[i + 1] - speeds[i]
+    return i, (speed - speeds[i]) / step, 1.0 / step
+
+
+@njit(cache=True)
+def equations_of_motion_tabulated(
+    y, drive_torque, prescribed_acceleration, load, order,
+    fields, polar, inertia_outer, polar_minus_transverse, axial, mass_constant, linear, damping, circulatory,
+    unbalance_map, unbalance_mass, unbalance_eccentricity, unbalance_angle,
+    bearing_speeds, bearing_linear, bearing_damping, bearing_circulatory,
+):
+    """``equations_of_motion`` with the bearing operators at the spin speed ``psi_d`` (docs/model.md, sect. 12).
+
+    ``linear``, ``damping`` and ``circulatory`` gain ``(1 - w) d_i + w d_{i+1}`` of their tables
+    (``table_cell``), and the dissipated power gains the work of the stiffness changing with speed,
+    ``-1/2 eta' (dK_s/dpsi_d) eta psi_dd`` with ``dK_s/dpsi_d = (dK_{i+1} - dK_i) / (s_{i+1} - s_i)``.
+    The arguments after ``load`` are the fields of ``KernelOperators`` and then of ``BearingTables``.
+    """
+    n = mass_constant.shape[0]
+    r = n - 1
+    cell, weight, rate = table_cell(bearing_speeds, y[2 * n - 1])
+    low = 1.0 - weight
+    lower, upper = bearing_linear[cell], bearing_linear[cell + 1]
+    linear_here = linear + low * lower + weight * upper
+    damping_here = damping + low * bearing_damping[cell] + weight * bearing_damping[cell + 1]
+    circulatory_here = circulatory + low * bearing_circulatory[cell] + weight * bearing_circulatory[cell + 1]
+    out = equations_of_motion(
+        y, drive_torque, prescribed_acceleration, load, order, fields, polar, inertia_outer, polar_minus_transverse,
+        axial, mass_constant, linear_here, damping_here, circulatory_here, unbalance_map, unbalance_mass,
+        unbalance_eccentricity, unbalance_angle,
+    )
+    if rate != 0.0:
+        parametric = 0.0  # eta' dK eta = eta' dK_s eta: the skew part drops out
+        for i in range(r):
+            for j in range(r):
+                parametric += y[i] * (upper[i, j] - lower[i, j]) * y[j]
+        out[2 * n + 2] -= 0.5 * rate * parametric * out[2 * n - 1]
     return out

@@ -28,7 +28,7 @@ from scipy.integrate import solve_ivp
 from .drive import DriveLaw, SpinLoad
 from .dynamics import RotorDynamics
 from .errors import SolverError
-from .kernels import equations_of_motion
+from .kernels import equations_of_motion, equations_of_motion_tabulated
 
 HELD = 0
 """Motion of a spin held at rest by the Coulomb load (the others are +1 forward and -1 backward)."""
@@ -59,7 +59,9 @@ class RunupProblem:
         self.breaks = sorted({b for b in (*drive.breaks, self.trip_time) if 0.0 < b < math.inf})
         self.compiled = compiled
         self.speed_index = 2 * dynamics.size + 1  # psi_d in y, and psi_dd in y_d
-        self._operators = dynamics.kernel_operators()
+        tables = dynamics.bearing_tables()
+        self._operators = tuple(dynamics.kernel_operators()) + (() if tables is None else tuple(tables))
+        self._compiled_kernel = equations_of_motion if tables is None else equations_of_motion_tabulated
 
     @property
     def size(self) -> int:
@@ -162,7 +164,7 @@ class RunupProblem:
 
     @property
     def _kernel(self) -> Callable:
-        return equations_of_motion if self.compiled else self._reference_kernel
+        return self._compiled_kernel if self.compiled else self._reference_kernel
 
     def rhs(self, motion: int, tripped: bool) -> Callable[[float, np.ndarray], np.ndarray]:
         """``rhs(t, y) = y_d``: rates, accelerations, drive, load and dissipated power (W), drive states.

@@ -239,3 +239,13 @@ def test_modal_run_converges_to_the_full_run(tmp_path, monkeypatch):
     assert bare.attrs["modes_kept"] == modal_run.attrs["modes_kept"]
     worse = np.abs(bare["response/v"][()] - full["response/v"][()]).max() / np.abs(full["response/v"][()]).max()
     assert worse > 20 * error["response/v"]
+
+
+def test_tabulated_kernel_parameters_are_the_named_operators_then_the_tables():
+    import inspect
+
+    from rotorsweep.kernels import BearingTables, KernelOperators, equations_of_motion_tabulated
+
+    parameters = list(inspect.signature(equations_of_motion_tabulated.py_func).parameters)
+    assert parameters[:4] == ["y", "drive_torque", "prescribed_acceleration", "load"]
+    assert tuple(parameters[4:]) == KernelOperators._fields + BearingTables._fields
