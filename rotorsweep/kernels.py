@@ -301,6 +301,16 @@ def table_cell(speeds, speed):
 
 
 @njit(cache=True)
+def _blend(base, lower, upper, low, weight):
+    """``base + low lower + weight upper`` in one pass (no temporaries)."""
+    out = np.empty_like(base)
+    for i in range(base.shape[0]):
+        for j in range(base.shape[1]):
+            out[i, j] = base[i, j] + low * lower[i, j] + weight * upper[i, j]
+    return out
+
+
+@njit(cache=True)
 def equations_of_motion_tabulated(
     y, drive_torque, prescribed_acceleration, load, order,
     fields, polar, inertia_outer, polar_minus_transverse, axial, mass_constant, linear, damping, circulatory,
@@ -319,9 +329,9 @@ def equations_of_motion_tabulated(
     cell, weight, rate = table_cell(bearing_speeds, y[2 * n - 1])
     low = 1.0 - weight
     lower, upper = bearing_linear[cell], bearing_linear[cell + 1]
-    linear_here = linear + low * lower + weight * upper
-    damping_here = damping + low * bearing_damping[cell] + weight * bearing_damping[cell + 1]
-    circulatory_here = circulatory + low * bearing_circulatory[cell] + weight * bearing_circulatory[cell + 1]
+    linear_here = _blend(linear, lower, upper, low, weight)
+    damping_here = _blend(damping, bearing_damping[cell], bearing_damping[cell + 1], low, weight)
+    circulatory_here = _blend(circulatory, bearing_circulatory[cell], bearing_circulatory[cell + 1], low, weight)
     out = equations_of_motion(
         y, drive_torque, prescribed_acceleration, load, order, fields, polar, inertia_outer, polar_minus_transverse,
         axial, mass_constant, linear_here, damping_here, circulatory_here, unbalance_map, unbalance_mass,
