@@ -249,3 +249,17 @@ def test_tabulated_kernel_parameters_are_the_named_operators_then_the_tables():
     parameters = list(inspect.signature(equations_of_motion_tabulated.py_func).parameters)
     assert parameters[:4] == ["y", "drive_torque", "prescribed_acceleration", "load"]
     assert tuple(parameters[4:]) == KernelOperators._fields + BearingTables._fields
+
+
+def test_run_with_a_constant_table_is_the_constant_run(tmp_path):
+    """The whole run-up through the table path (its own kernel, sampler, ledger) equals the constant run."""
+    files = []
+    for name, case in (("plain", tiny_rotor()), ("table", constant_table(tiny_rotor()))):
+        run_case(case_from_dict(case), tmp_path / f"{name}.h5")
+        files.append(h5py.File(tmp_path / f"{name}.h5"))
+    plain, table = files
+    assert plain.attrs["nfev"] == table.attrs["nfev"] and plain.attrs["modes_kept"] == table.attrs["modes_kept"]
+    for key in ("spin/speed", "response/u", "response/v", "energy/kinetic", "energy/dissipated"):
+        np.testing.assert_array_equal(table[key][()], plain[key][()])
+    for key in ("energy/potential", "bearing/force_x", "bearing/force_y"):
+        np.testing.assert_allclose(table[key][()], plain[key][()], rtol=1e-13, atol=1e-13 * np.abs(plain[key][()]).max())
