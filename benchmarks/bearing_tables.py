@@ -136,7 +136,7 @@ def main() -> None:
         print(f"{name:24s} wall {wall:6.2f} s ({100 * (wall / base - 1):+5.1f} %, spread "
               f"{max(x['wall'] for x in runs) - min(x['wall'] for x in runs):.2f} s)  modes {r['modes']:2d}  "
               f"nfev {r['nfev']:7d}  {per_call:5.2f} us/call  final {r['final_speed']:.4f} rad/s  "
-              f"peaks {['%.4e' % p for p in r['peaks']]}")
+              f"peaks {[f'{p:.4e}' for p in r['peaks']]}")
 
 
 if __name__ == "__main__":

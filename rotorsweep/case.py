@@ -504,7 +504,7 @@ def _expected(path: str, info: FieldInfo, item: bool) -> str:
     either = _number_or_array(info.annotation)
     if either is not None:
         bounds = " and ".join(f"{op} {getattr(m, name)!r}" for m in either for name, op in _BOUNDS if hasattr(m, name))
-        number = " ".join(["a finite number", bounds]).strip()
+        number = f"a finite number {bounds}".strip()
         return f"{number} ({unit})" if item else f"{number} ({unit}), or an array of them, one per speeds"
     kind = _scalar_type(info.annotation)
     if get_origin(kind) is Literal:

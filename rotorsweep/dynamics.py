@@ -258,8 +258,8 @@ def _bearing_tables(model: RotorModel, project, r: int) -> dict[str, np.ndarray]
     linear = np.zeros((k.shape[0], r + 1, 2 * r + 2))
     linear[:, :r, :r] = k
     linear[:, :r, r + 1 : 2 * r + 1] = c
-    return dict(bearing_speeds=model.bearings.speeds, bearing_linear=linear, bearing_damping=c,
-                bearing_circulatory=0.5 * (k - np.swapaxes(k, 1, 2)))
+    return {"bearing_speeds": model.bearings.speeds, "bearing_linear": linear, "bearing_damping": c,
+            "bearing_circulatory": 0.5 * (k - np.swapaxes(k, 1, 2))}
 
 
 def rigid_spin(model: RotorModel) -> RotorDynamics:

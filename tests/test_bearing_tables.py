@@ -7,6 +7,7 @@ import re
 import h5py
 import numpy as np
 import pytest
+from conftest import flexible_rotor, tiny_rotor
 from scipy.optimize import brentq
 
 from rotorsweep import harmonic, modal, reduction
@@ -19,8 +20,6 @@ from rotorsweep.reduction import modal_basis
 from rotorsweep.response import steady_whirl
 from rotorsweep.runup import run_case
 from rotorsweep.transient import RunupProblem, integrate
-
-from conftest import flexible_rotor, tiny_rotor
 
 SPEEDS = [0.0, 100.0, 250.0, 400.0]  # rad/s
 TABLE = {  # a fluid-film-like law: direct stiffness and damping fall, cross-coupling grows
@@ -210,7 +209,7 @@ def test_energy_ledger_closes_through_the_table():
     chunks = list(integrate(problem, 0.4, 2000.0, 0.4, 1e-10, 1e-13, "DOP853", y0))
     t, y = np.concatenate([c.t for c in chunks]), np.hstack([c.y for c in chunks])
     q, qd, work = problem.split(y)
-    assert qd[-1].min() < 100.0 < 250.0 < qd[-1].max()  # two table speeds are crossed
+    assert qd[-1].min() < SPEEDS[1] and SPEEDS[2] < qd[-1].max()  # two table speeds are crossed
     kinetic, potential = dyn.energies(q, qd)
     balance = kinetic + potential + work[2] + work[1] - work[0]
     drift = np.abs(balance - balance[0]).max()
@@ -244,7 +243,11 @@ def test_modal_run_converges_to_the_full_run(tmp_path, monkeypatch):
 def test_tabulated_kernel_parameters_are_the_named_operators_then_the_tables():
     import inspect
 
-    from rotorsweep.kernels import BearingTables, KernelOperators, equations_of_motion_tabulated
+    from rotorsweep.kernels import (
+        BearingTables,
+        KernelOperators,
+        equations_of_motion_tabulated,
+    )
 
     parameters = list(inspect.signature(equations_of_motion_tabulated.py_func).parameters)
     assert parameters[:4] == ["y", "drive_torque", "prescribed_acceleration", "load"]
