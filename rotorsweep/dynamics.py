@@ -25,16 +25,16 @@ form ``1/2 q_d' M(q) q_d``, so Lagrange's equations (eq 31) read ``M(q) q_dd = f
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .fem import PHI, THETA, U, V, dof
-from .model import AXIAL_CONDITIONS, IMMOVABLE, LOCAL, RotorModel
+from .model import AXIAL_CONDITIONS, IMMOVABLE, LOCAL, RotorModel, interpolation_weights
 
 if TYPE_CHECKING:  # the compiled kernels (numba) load on first use: `rotorsweep response` needs none
-    from .kernels import KernelOperators
+    from .kernels import BearingTables, KernelOperators
 
 
 @dataclass(frozen=True)
@@ -45,6 +45,10 @@ class RotorDynamics:
     ``q`` (its psi column is zero), so one product gives every rotation of eq 15 and eq 21.
     ``linear`` maps ``(q, q_d)`` to ``K eta + C eta_d`` (zero in the psi row).
     ``unbalance_map`` picks ``(u, v, phi, theta, psi)`` of each unbalance node out of ``q``.
+    With bearing coefficient tables (docs/model.md, sect. 12) ``bearing_speeds`` (m,) rad/s holds the
+    table speeds and ``bearing_linear``, ``bearing_damping``, ``bearing_circulatory`` the changes of
+    ``linear``, ``damping`` and ``circulatory`` there from rest, interpolated linearly in ``psi_d``:
+    ``linear(psi_d) = linear + (1 - w) dL_i + w dL_{i+1}`` (``model.interpolation_weights``).
     """
 
     basis: np.ndarray  # (n_dofs, r)
@@ -65,6 +69,10 @@ class RotorDynamics:
     weight: np.ndarray  # (r + 1,) Phi' W of shaft and disks (N, N m), zero psi entry; (0,) without gravity
     gravity: np.ndarray  # (2,) (g_x, g_y) m/s^2, (0,) without gravity
     axial_condition: int  # LOCAL, IMMOVABLE or FREE (model.axial)
+    bearing_speeds: np.ndarray = field(default_factory=lambda: np.zeros(0))  # (m,) rad/s; empty: constant
+    bearing_linear: np.ndarray | None = None  # (m, r + 1, 2 r + 2)
+    bearing_damping: np.ndarray | None = None  # (m, r, r)
+    bearing_circulatory: np.ndarray | None = None  # (m, r, r)
 
     @property
     def size(self) -> int:
@@ -108,6 +116,45 @@ class RotorDynamics:
             unbalance_mass=self.unbalance_mass, unbalance_eccentricity=self.unbalance_eccentricity,
             unbalance_angle=self.unbalance_angle, weight=self.weight, gravity=self.gravity,
         )
+
+    def bearing_tables(self) -> BearingTables | None:
+        """The bearing tables ``kernels.equations_of_motion_tabulated`` takes; None for constant bearings."""
+        if not self.bearing_speeds.size:
+            return None
+        from .kernels import BearingTables
+
+        return BearingTables(self.bearing_speeds, self.bearing_linear, self.bearing_damping, self.bearing_circulatory)
+
+    def at_speed(self, name: str, speed) -> np.ndarray:
+        """Operator ``name`` (linear, damping, circulatory or stiffness) at spin speeds ``speed``: (..., rows, cols).
+
+        ``stiffness`` is the symmetric part of the K block of ``linear``.
+        """
+        speed = np.asarray(speed, dtype=float)
+        r = self.size
+        base = self.stiffness if name == "stiffness" else getattr(self, name)
+        if not self.bearing_speeds.size:
+            return np.broadcast_to(base, speed.shape + base.shape)
+        if name == "stiffness":
+            k = self.bearing_linear[:, :r, :r]
+            table = 0.5 * (k + np.swapaxes(k, 1, 2))
+        else:
+            table = getattr(self, "bearing_" + name)
+        i, w = interpolation_weights(self.bearing_speeds, speed)
+        w = w[..., None, None]
+        return base + (1.0 - w) * table[i] + w * table[i + 1]
+
+    def stiffness_rate(self, speed: float) -> np.ndarray:
+        """``dK_s / d psi_d`` (r, r; N s/m per rad) of the interpolated symmetric stiffness; zero outside the table."""
+        r = self.size
+        if not self.bearing_speeds.size:
+            return np.zeros((r, r))
+        s = self.bearing_speeds
+        if not s[0] < speed < s[-1]:
+            return np.zeros((r, r))
+        i = int(np.clip(np.searchsorted(s, speed, side="right") - 1, 0, s.size - 2))
+        k = self.bearing_linear[:, :r, :r]
+        return 0.5 * ((k[i + 1] - k[i]) + (k[i + 1] - k[i]).T) / (s[i + 1] - s[i])
 
     @property
     def spin_inertia(self) -> float:
@@ -160,7 +207,7 @@ class RotorDynamics:
             s = self._stretching_coefficients(th, ph)
             a = a + 2.0 * dj * th * thd * phd + s * ph
             b = b - dj * th * phd**2 + s * th
-        f = -(self.linear @ np.concatenate((q, qd))) - self.fields.T @ np.concatenate((b, a))
+        f = -(self.at_speed("linear", psid) @ np.concatenate((q, qd))) - self.fields.T @ np.concatenate((b, a))
         f[-1] = -float(np.dot(jpg * thd, phd))
         if self.weight.size:  # gravity
             from .kernels import add_unbalance_weights
@@ -181,6 +228,12 @@ class RotorDynamics:
         psid = qd[-1]
         kinetic = 0.5 * np.einsum("in,ij,jn->n", qd, self.mass_constant, qd) + psid * (self.polar @ (g * phd))
         potential = 0.5 * np.einsum("in,ij,jn->n", q[:r], self.stiffness, q[:r])
+        if self.bearing_speeds.size:  # plus the bearing stiffness's change at each state's spin speed
+            change = self.bearing_linear[:, :r, :r]
+            forms = np.sum(q[:r][None] * (change @ q[:r]), axis=1)  # eta' dK_j eta: (m, n)
+            i, w = interpolation_weights(self.bearing_speeds, psid)
+            columns = np.arange(psid.size)
+            potential = potential + 0.5 * ((1.0 - w) * forms[i, columns] + w * forms[i + 1, columns])
         if h is not None:
             kinetic = kinetic + 0.5 * (self.polar_minus_transverse @ (h * phd * phd))
             stretch = th * th + ph * ph
@@ -200,10 +253,19 @@ class RotorDynamics:
                 potential = potential - height
         return kinetic, potential
 
-    def dissipation_power(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
-        """Power (W) taken out by bearing damping and cross-coupled stiffness: ``eta_d'(C eta_d + K_skew eta)``."""
+    def dissipation_power(self, q: np.ndarray, qd: np.ndarray, psidd: float = 0.0) -> float:
+        """Power (W) taken out of the lateral motion by the bearings at one state ``(q, q_d)`` and spin
+        acceleration ``psidd`` (rad/s^2): ``eta_d'(C eta_d + K_skew eta) - 1/2 eta' (dK_s/dpsi_d) eta psi_dd``.
+
+        The last term is the power of the bearing stiffness changing with the spin speed (docs/model.md,
+        sect. 12); it vanishes for constant bearings.
+        """
         r = self.size
-        return np.einsum("i...,i...->...", qd[:r], self.damping @ qd[:r] + self.circulatory @ q[:r])
+        psid = qd[-1]
+        power = qd[:r] @ (self.at_speed("damping", psid) @ qd[:r] + self.at_speed("circulatory", psid) @ q[:r])
+        if self.bearing_speeds.size:
+            power -= 0.5 * psidd * (q[:r] @ self.stiffness_rate(psid) @ q[:r])
+        return float(power)
 
     def lateral(self, q: np.ndarray) -> np.ndarray:
         """Nodal ``(u, v, phi, theta)`` (m, rad) from ``q`` (states in columns): ``x = Phi eta``."""
@@ -225,6 +287,8 @@ def reduce(model: RotorModel, basis: np.ndarray) -> RotorDynamics:
     linear = np.zeros((r + 1, 2 * r + 2))
     linear[:r, :r] = stiffness + circulatory
     linear[:r, r + 1 : 2 * r + 1] = damping
+
+    tables = _bearing_tables(model, project, r) if model.bearings.tabulated else {}
 
     unbalance_map = np.zeros((u.node.size, 5, r + 1))
     for i, node in enumerate(u.node):
@@ -253,7 +317,19 @@ def reduce(model: RotorModel, basis: np.ndarray) -> RotorDynamics:
         weight=weight,
         gravity=np.zeros(0) if model.gravity is None else np.asarray(model.gravity, dtype=float),
         axial_condition=AXIAL_CONDITIONS[model.stretching.kind],
+        **tables,
     )
+
+
+def _bearing_tables(model: RotorModel, project, r: int) -> dict[str, np.ndarray]:
+    """The reduced changes ``dL_j``, ``dC_j``, ``dK_skew,j`` of the bearing operators at the table speeds."""
+    dk, dc = model.bearing_changes()
+    k, c = np.array([project(a) for a in dk]), np.array([project(a) for a in dc])
+    linear = np.zeros((k.shape[0], r + 1, 2 * r + 2))
+    linear[:, :r, :r] = k
+    linear[:, :r, r + 1 : 2 * r + 1] = c
+    return {"bearing_speeds": model.bearings.speeds, "bearing_linear": linear, "bearing_damping": c,
+            "bearing_circulatory": 0.5 * (k - np.swapaxes(k, 1, 2))}
 
 
 def rigid_spin(model: RotorModel) -> RotorDynamics:

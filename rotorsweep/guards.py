@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .case import Case
+from .case import BEARING_COEFFICIENTS, Case
 from .errors import CaseError, TooLarge, TooLong
 
 DOUBLE = 8  # bytes
@@ -148,8 +148,12 @@ def _quantities(case: Case) -> list[tuple[str, str, float]]:
     for prefix, section in sections:
         items += [(prefix + "length", "length", section.length), (prefix + "radius", "radius", section.radius)]
     for i, bearing in enumerate(case.bearing):
-        items += [(f"bearing.{i}.{k}", "stiffness", getattr(bearing, k)) for k in ("kxx", "kyy", "kxy", "kyx")]
-        items += [(f"bearing.{i}.{c}", "damping", getattr(bearing, c)) for c in ("cxx", "cyy", "cxy", "cyx")]
+        for key in BEARING_COEFFICIENTS:
+            name, value = ("stiffness" if key[0] == "k" else "damping"), getattr(bearing, key)
+            if isinstance(value, tuple):
+                items += [(f"bearing.{i}.{key}.{j}", name, v) for j, v in enumerate(value)]
+            else:
+                items.append((f"bearing.{i}.{key}", name, value))
     return items
 
 
@@ -238,16 +242,25 @@ def step_estimate(revolutions: float, duration: float, fastest: float, explicit:
 
 
 def fastest_eigenvalue(dynamics) -> float:
-    """Largest |eigenvalue| (1/s) of the linear reduced rotor at rest: stiffness, damping and circulatory terms."""
+    """Largest |eigenvalue| (1/s) of the linear reduced rotor at rest: stiffness, damping and circulatory terms.
+
+    With bearing coefficient tables, the largest over the bearing states at the table speeds.
+    """
     r = dynamics.size
     mass = dynamics.mass_constant[:r, :r]
+    states = [(dynamics.stiffness + dynamics.circulatory, dynamics.damping)]
+    for speed in dynamics.bearing_speeds:
+        states.append((dynamics.at_speed("stiffness", speed) + dynamics.at_speed("circulatory", speed),
+                       dynamics.at_speed("damping", speed)))
+    fastest = 0.0
     with np.errstate(all="ignore"):
-        stiffness = np.linalg.solve(mass, dynamics.stiffness + dynamics.circulatory)
-        damping = np.linalg.solve(mass, dynamics.damping)
-        state = np.block([[np.zeros((r, r)), np.eye(r)], [-stiffness, -damping]])
-        if not np.all(np.isfinite(state)):
-            return math.inf
-        return float(np.abs(np.linalg.eigvals(state)).max())
+        for k, c in states:
+            stiffness, damping = np.linalg.solve(mass, k), np.linalg.solve(mass, c)
+            state = np.block([[np.zeros((r, r)), np.eye(r)], [-stiffness, -damping]])
+            if not np.all(np.isfinite(state)):
+                return math.inf
+            fastest = max(fastest, float(np.abs(np.linalg.eigvals(state)).max()))
+    return fastest
 
 
 @dataclass(frozen=True)

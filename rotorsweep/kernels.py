@@ -46,6 +46,20 @@ class KernelOperators(NamedTuple):
     gravity: np.ndarray  # (2,) (g_x, g_y) m/s^2 on the unbalance masses, or (0,) without gravity
 
 
+class BearingTables(NamedTuple):
+    """Bearing coefficients that change with the spin speed, reduced (docs/model.md, sect. 12).
+
+    The changes from rest of ``linear``, ``damping`` and ``circulatory`` at the table speeds,
+    interpolated linearly in ``psi_d`` by ``equations_of_motion_tabulated``, which takes them after
+    the fields of ``KernelOperators`` (a test holds the lists equal).
+    """
+
+    bearing_speeds: np.ndarray  # (m,) rad/s, ascending
+    bearing_linear: np.ndarray  # (m, r + 1, 2 r + 2)
+    bearing_damping: np.ndarray  # (m, r, r)
+    bearing_circulatory: np.ndarray  # (m, r, r)
+
+
 @njit(cache=True)
 def unbalance_kinematics(phi, theta, angle, phid, thetad, psid, eccentricity):
     """Jacobian ``J`` (3 x 5, on ``u, v, phi, theta, psi``) and convective acceleration of a point mass.
@@ -339,3 +353,65 @@ def equations_without_gravity(
         damping, circulatory, unbalance_map, unbalance_mass, unbalance_eccentricity, unbalance_angle,
         NO_GRAVITY, NO_GRAVITY,
     )
+
+
+@njit(cache=True)
+def table_cell(speeds, speed):
+    """Cell ``i``, weight ``w`` and ``1/(s_{i+1} - s_i)`` of linear interpolation at ``speed`` in ``speeds``.
+
+    Outside the table the end values hold: ``w`` is 0 or 1 and the rate (the slope's factor) is 0.
+    """
+    last = speeds.size - 1
+    if speed <= speeds[0]:
+        return 0, 0.0, 0.0
+    if speed >= speeds[last]:
+        return last - 1, 1.0, 0.0
+    i = np.searchsorted(speeds, speed, side="right") - 1
+    step = speeds[i + 1] - speeds[i]
+    return i, (speed - speeds[i]) / step, 1.0 / step
+
+
+@njit(cache=True)
+def _blend(base, lower, upper, low, weight):
+    """``base + low lower + weight upper`` in one pass (no temporaries)."""
+    out = np.empty_like(base)
+    for i in range(base.shape[0]):
+        for j in range(base.shape[1]):
+            out[i, j] = base[i, j] + low * lower[i, j] + weight * upper[i, j]
+    return out
+
+
+@njit(cache=True)
+def equations_of_motion_tabulated(
+    y, drive_torque, prescribed_acceleration, load, order,
+    fields, polar, inertia_outer, polar_minus_transverse, axial, axial_condition, membrane, mass_constant, linear,
+    damping, circulatory, unbalance_map, unbalance_mass, unbalance_eccentricity, unbalance_angle, weight, gravity,
+    bearing_speeds, bearing_linear, bearing_damping, bearing_circulatory,
+):
+    """``equations_of_motion`` with the bearing operators at the spin speed ``psi_d`` (docs/model.md, sect. 12).
+
+    ``linear``, ``damping`` and ``circulatory`` gain ``(1 - w) d_i + w d_{i+1}`` of their tables
+    (``table_cell``), and the dissipated power gains the work of the stiffness changing with speed,
+    ``-1/2 eta' (dK_s/dpsi_d) eta psi_dd`` with ``dK_s/dpsi_d = (dK_{i+1} - dK_i) / (s_{i+1} - s_i)``.
+    The arguments after ``load`` are the fields of ``KernelOperators`` and then of ``BearingTables``.
+    """
+    n = mass_constant.shape[0]
+    r = n - 1
+    cell, share, rate = table_cell(bearing_speeds, y[2 * n - 1])
+    low = 1.0 - share
+    lower, upper = bearing_linear[cell], bearing_linear[cell + 1]
+    linear_here = _blend(linear, lower, upper, low, share)
+    damping_here = _blend(damping, bearing_damping[cell], bearing_damping[cell + 1], low, share)
+    circulatory_here = _blend(circulatory, bearing_circulatory[cell], bearing_circulatory[cell + 1], low, share)
+    out = equations_of_motion(
+        y, drive_torque, prescribed_acceleration, load, order, fields, polar, inertia_outer, polar_minus_transverse,
+        axial, axial_condition, membrane, mass_constant, linear_here, damping_here, circulatory_here, unbalance_map,
+        unbalance_mass, unbalance_eccentricity, unbalance_angle, weight, gravity,
+    )
+    if rate != 0.0:
+        parametric = 0.0  # eta' dK eta = eta' dK_s eta: the skew part drops out
+        for i in range(r):
+            for j in range(r):
+                parametric += y[i] * (upper[i, j] - lower[i, j]) * y[j]
+        out[2 * n + 2] -= 0.5 * rate * parametric * out[2 * n - 1]
+    return out

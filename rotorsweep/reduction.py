@@ -61,12 +61,49 @@ def modal_basis(model: RotorModel, cutoff: float | None, min_modes: int = 2) -> 
     """Mass-normalised undamped modes at rest below ``cutoff`` (rad/s); the identity if it is None.
 
     At least ``min_modes`` modes are kept (all if the model has fewer), and never half a pair.
+    With bearing coefficient tables the modes are enriched by those of the other bearing states
+    (:func:`with_bearing_states`).
     """
     if cutoff is None:
         return np.eye(model.n_dofs)
     frequencies, vectors = undamped_modes(model)
     count = max(min_modes, int(np.sum(frequencies <= cutoff)))
-    return vectors[:, : whole_pairs(frequencies, count)]
+    return with_bearing_states(model, vectors[:, : whole_pairs(frequencies, count)])
+
+
+DEPENDENT = 1e-5  # relative mass norm below which a mode of another bearing state adds nothing to a basis
+
+
+def with_bearing_states(model: RotorModel, basis: np.ndarray, tolerance: float = DEPENDENT) -> np.ndarray:
+    """``basis`` (mass-normalised modes at rest) enriched for bearings whose coefficients change with speed.
+
+    The run's bearing stiffness moves through every state of the table; the undamped modes of each
+    state ``K_s(Omega_j) X = omega^2 M X`` up to the highest frequency of ``basis`` are taken, the part
+    of each that the basis already holds is removed, and what is left of mass norm above ``tolerance``
+    (the mode is unit) is added.  The span is returned as its Ritz vectors at rest, mass-normalised and
+    ascending.  The added directions are the small differences between the states' mode shapes, so
+    their Ritz frequencies lie far above the band of ``basis`` and shorten the explicit integrator's
+    step: the run adds only what its completeness tolerance needs.
+    Constant bearings (or a table of equal values): ``basis`` itself.
+    """
+    if not model.bearings.tabulated:
+        return basis
+    mass = model.linear_mass()
+    k_rest = model.stiffness
+    top = float(np.max(np.einsum("ij,ik,kj->j", basis, 0.5 * (k_rest + k_rest.T), basis)))  # omega^2 of basis
+    stiffness, _ = model.stiffness_and_damping_at(model.bearings.speeds)
+    span = basis
+    for k in stiffness:
+        w2, vectors = scipy.linalg.eigh(0.5 * (k + k.T), mass)
+        extra = vectors[:, w2 <= top * (1.0 + PAIR_TOLERANCE)]
+        extra = extra - span @ (span.T @ mass @ extra)  # the part the span does not hold
+        gram, rotation = scipy.linalg.eigh(extra.T @ mass @ extra)
+        keep = gram > tolerance**2
+        span = np.hstack([span, extra @ (rotation[:, keep] / np.sqrt(gram[keep]))])  # mass-orthonormal
+    if span.shape[1] == basis.shape[1]:
+        return basis
+    _, ritz = scipy.linalg.eigh(span.T @ (0.5 * (k_rest + k_rest.T)) @ span)
+    return span @ ritz
 
 
 @dataclass(frozen=True)
@@ -184,7 +221,7 @@ def complete_basis(
     full_static = unit_response(model, [0.0])[0] if held else None
     unbalanced = model.unbalances.mass.size > 0
     while True:
-        basis = vectors[:, :count]
+        basis = with_bearing_states(model, vectors[:, :count], tolerance)
         residual = residual_response(model, basis, low, high, full_table)
         error = static_miss = 0.0
         if unbalanced:

@@ -78,13 +78,20 @@ def bearing_forces(bearings: Bearings, speeds: np.ndarray, x: np.ndarray) -> np.
     """Complex 1X forces ``-(K_b + i W C_b) X_b`` (N) of the bearings on the shaft, (n_speeds, bearings, 2)."""
     at = np.stack([x[:, dof(bearings.node, U)], x[:, dof(bearings.node, V)]], axis=-1)  # (speeds, bearings, 2)
     w = np.asarray(speeds, dtype=float)[:, None, None, None]
-    impedance = bearings.stiffness[None] + 1j * w * bearings.damping[None]  # (speeds, bearings, 2, 2)
+    stiffness, damping = bearings.at(w[:, 0, 0, 0])  # the coefficients at each speed: (speeds, bearings, 2, 2)
+    impedance = stiffness + 1j * w * damping
     return -np.einsum("sbij,sbj->sbi", impedance, at)
 
 
 def resistive_torque(model: RotorModel, speeds: np.ndarray, x: np.ndarray) -> np.ndarray:
     """``T_res = W/2 X^H C X + 1/2 Im(X^H K_skew X)`` (N m) of the steady whirls ``x`` (n_speeds, n_dofs) m."""
     speeds = np.asarray(speeds, dtype=float)
+    if model.bearings.tabulated:  # the bearing coefficients at each speed
+        stiffness, damping = model.stiffness_and_damping_at(speeds)
+        skew = 0.5 * (stiffness - np.swapaxes(stiffness, 1, 2))
+        damped = np.einsum("si,sij,sj->s", np.conj(x), damping, x).real
+        circulatory = np.einsum("si,sij,sj->s", np.conj(x), skew, x).imag
+        return 0.5 * speeds * damped + 0.5 * circulatory
     skew = 0.5 * (model.stiffness - model.stiffness.T)
     damped = np.einsum("si,ij,sj->s", np.conj(x), model.damping, x).real
     circulatory = np.einsum("si,ij,sj->s", np.conj(x), skew, x).imag
@@ -475,7 +482,8 @@ def isotropic_bearings(bearings: Bearings) -> bool:
     def invariant(m: np.ndarray) -> np.ndarray:
         return np.isclose(m[:, 0, 0], m[:, 1, 1]) & np.isclose(m[:, 0, 1], -m[:, 1, 0])
 
-    return bool(np.all(invariant(bearings.stiffness)) and np.all(invariant(bearings.damping)))
+    tables = (bearings.stiffness_table, bearings.damping_table) if bearings.tabulated else ()
+    return all(bool(np.all(invariant(m.reshape(-1, 2, 2)))) for m in (bearings.stiffness, bearings.damping, *tables))
 
 
 def whirl_balance(dynamics, speed: float, modal: np.ndarray) -> tuple[np.ndarray, float]:
@@ -698,13 +706,13 @@ def balance_ahead(model: RotorModel, index: int, critical: float, speed: float, 
     """The steady balance from ``speed`` to ``critical (1 + band)`` (rad/s) ahead of a spin near ``critical``.
 
     ``T_res`` is the order-4 whirl branch's on its rising path where the model is of order 4 on
-    isotropic bearings without gravity (the linear one there is too low to tell a held spin from a
+    constant isotropic bearings without gravity (the linear one there is too low to tell a held spin from a
     creeping one), else the linear steady response's (of ``model`` as given: linearised about the
     sag under gravity).  ``drive_torque`` and ``load_torque`` (N m) are functions of
     speeds (rad/s).
     """
     top = critical * (1.0 + band)
-    if model.order == 4 and isotropic_bearings(model.bearings) and model.gravity is None:
+    if model.order == 4 and isotropic_bearings(model.bearings) and model.gravity is None and not model.bearings.tabulated:
         try:
             resonance = nonlinear_resonance(model, index, critical, top, band, cutoff_ratio, load_torque)
         except ValueError:  # no branch traced: weighed against the linear resistance below

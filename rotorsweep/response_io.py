@@ -191,6 +191,10 @@ def nonlinear_response(case: Case, model: RotorModel, criticals: np.ndarray, top
         return NonlinearResult(
             "model.gravity: the whirl about the sag is not circular, only the linear response about it is given", [], None
         )
+    if model.bearings.tabulated:
+        return NonlinearResult(
+            "bearing coefficients that change with speed: only the linear response is given", [], None
+        )
     if not isotropic_bearings(model.bearings):
         return NonlinearResult(
             "anisotropic bearings: the steady whirl is not circular, only the linear response is given", [], None

@@ -81,7 +81,7 @@ class Sampler:
         if self.static_residual is not None:
             x = x + self.static_residual[:, None]
         kinetic, potential = dyn.energies(q, qd)
-        force = self.bearings.forces(x, xd)
+        force = self.bearings.forces(x, xd, qd[-1])
         return self.problem.sample_torques(chunk.t, chunk.y, chunk.motion) | {
             "spin/angle": q[-1],
             "spin/speed": qd[-1],

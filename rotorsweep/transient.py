@@ -63,8 +63,11 @@ class RunupProblem:
         self.speed_index = 2 * dynamics.size + 1  # psi_d in y, and psi_dd in y_d
         self._operators = ()  # the reference kernel reads the dynamics itself
         if compiled:
-            self._operators = dynamics.kernel_operators()
-            if not dynamics.weight.size:  # the entry without the (empty) gravity operators: cheaper calls
+            tables = dynamics.bearing_tables()
+            self._operators = tuple(dynamics.kernel_operators())
+            if tables is not None:
+                self._operators += tuple(tables)
+            elif not dynamics.weight.size:  # the entry without the (empty) gravity operators: cheaper calls
                 self._operators = self._operators[:-2]
 
     @property
@@ -172,9 +175,11 @@ class RunupProblem:
     def _kernel(self) -> Callable:
         if not self.compiled:
             return self._reference_kernel
-        from .kernels import equations_of_motion, equations_without_gravity  # numba loads with the first compiled run
+        from . import kernels  # numba loads with the first compiled run
 
-        return equations_of_motion if self.dynamics.weight.size else equations_without_gravity
+        if self.dynamics.bearing_speeds.size:
+            return kernels.equations_of_motion_tabulated
+        return kernels.equations_of_motion if self.dynamics.weight.size else kernels.equations_without_gravity
 
     def rhs(self, motion: int, tripped: bool) -> Callable[[float, np.ndarray], np.ndarray]:
         """``rhs(t, y) = y_d``: rates, accelerations, drive, load and dissipated power (W), drive states.
@@ -238,7 +243,7 @@ class RunupProblem:
             etadd = np.linalg.solve(m[:-1, :-1], f[:-1] - m[:-1, -1] * prescribed_acceleration)
             qdd = np.append(etadd, prescribed_acceleration)
             torque = float(m[-1] @ qdd - f[-1] + load)
-        dissipated = float(self.dynamics.dissipation_power(q, qd))
+        dissipated = self.dynamics.dissipation_power(q, qd, float(qdd[-1]))
         return np.concatenate((qd, qdd, (torque * qd[-1], load * qd[-1], dissipated), np.zeros(y.size - 2 * q.size - 3)))
 
     def absolute_tolerance(self, atol: float, basis_scale: float, frequency: float) -> np.ndarray:
