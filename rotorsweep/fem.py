@@ -17,14 +17,50 @@ from dataclasses import dataclass
 
 import numpy as np
 
-DOFS_PER_NODE = 4
+
+@dataclass(frozen=True)
+class NodeDof:
+    """One degree of freedom of a node: its ``name`` (the files' and keys' word), ``symbol`` and SI ``unit``."""
+
+    name: str
+    symbol: str
+    unit: str
+    meaning: str
+
+
+NODE_DOFS = (
+    NodeDof("u", "u", "m", "displacement in x"),
+    NodeDof("v", "v", "m", "displacement in y"),
+    NodeDof("phi", "φ", "rad", "rotation about x (φ = −∂v/∂z)"),
+    NodeDof("theta", "θ", "rad", "rotation about y (θ = ∂u/∂z)"),
+)
+"""The lateral DOFs of every node, in their order in the global vector (scikit-fem's ``dofnames``)."""
+
+DOFNAMES = tuple(d.name for d in NODE_DOFS)
+DOF_UNITS = {d.name: d.unit for d in NODE_DOFS}
+DOF_SYMBOLS = {d.name: d.symbol for d in NODE_DOFS}
+DOFS_PER_NODE = len(NODE_DOFS)
 U, V, PHI, THETA = range(DOFS_PER_NODE)
+TRANSLATIONS = (U, V)
 GAUSS_POINTS = 5  # exact for the degree-8 integrands of the 4th-order energies
 
 
 def dof(node: int | np.ndarray, component: int) -> int | np.ndarray:
-    """Global index of a lateral DOF; ``node`` is 0-based, ``component`` one of U, V, PHI, THETA."""
+    """Global index of a lateral DOF; ``node`` is 0-based, ``component`` one of U, V, PHI, THETA.
+
+    >>> dof(2, THETA)
+    11
+    """
     return DOFS_PER_NODE * node + component
+
+
+def nodal(x: np.ndarray, component: int) -> np.ndarray:
+    """The values of DOF ``component`` at every node, from global vectors ``x`` (DOFs on the last axis).
+
+    >>> nodal(np.arange(8), V)
+    array([1, 5])
+    """
+    return x[..., component::DOFS_PER_NODE]
 
 
 def hermite(xi: np.ndarray, length: float | np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

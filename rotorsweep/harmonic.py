@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .fem import DOFS_PER_NODE, U, V, dof
+from .fem import U, V, dof, nodal
 from .model import RotorModel, interpolation_weights
 
 
@@ -82,7 +82,7 @@ def orbit_axes(u: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def translation_axes(x: np.ndarray) -> np.ndarray:
     """Major semi-axis (m) of every node's 1X orbit from complex amplitudes ``x`` (..., n_dofs)."""
-    return orbit_axes(x[..., U::DOFS_PER_NODE], x[..., V::DOFS_PER_NODE])[0]
+    return orbit_axes(nodal(x, U), nodal(x, V))[0]
 
 
 def tracked_1x(t: np.ndarray, angle: np.ndarray, x: np.ndarray, at: float, revolutions: float = 8.0) -> np.ndarray:

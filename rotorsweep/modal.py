@@ -26,7 +26,7 @@ import numpy as np
 import scipy.linalg
 from scipy.optimize import brentq, linear_sum_assignment
 
-from .fem import DOFS_PER_NODE, U, V
+from .fem import DOFS_PER_NODE, TRANSLATIONS, dof
 from .model import RotorModel, interpolation_weights
 from .reduction import undamped_modes
 
@@ -113,7 +113,7 @@ class ModalAnalysis:
 def _translations(n_dofs: int) -> tuple[np.ndarray, np.ndarray]:
     """Indices of the ``u`` and of the ``v`` DOFs of every node."""
     nodes = np.arange(n_dofs // DOFS_PER_NODE)
-    return DOFS_PER_NODE * nodes + U, DOFS_PER_NODE * nodes + V
+    return tuple(dof(nodes, c) for c in TRANSLATIONS)
 
 
 def _unit_peak(shape: np.ndarray) -> np.ndarray:

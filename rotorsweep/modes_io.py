@@ -25,16 +25,15 @@ import h5py
 import numpy as np
 
 from .case import Case, case_to_toml
-from .fem import DOFS_PER_NODE
+from .fem import DOF_UNITS, DOFNAMES, DOFS_PER_NODE
 from .h5io import as_array, atomic_h5, dataset, string_attr
 from .modal import Campbell, CriticalSpeeds, ModalAnalysis
 from .readers import open_result
 
 KIND = "modes"
-COMPONENTS = ("u", "v", "phi", "theta")
-SHAPE_UNITS = "m, m, rad, rad (components u, v, phi, theta; scaled to a peak translation of 1 m)"
+SHAPE_UNITS = (f"{', '.join(DOF_UNITS.values())} (components {', '.join(DOFNAMES)}; "
+               "scaled to a peak translation of 1 m)")
 WHIRL_UNITS = "1 (+1 forward, -1 backward, 0 planar)"
-RPM_PER_RAD_S = 30.0 / np.pi
 
 
 def _put(group: h5py.Group, name: str, data, units: str, dims: tuple[str, ...], **kwargs) -> h5py.Dataset:
@@ -73,7 +72,7 @@ def write_modes(path: str | Path, case: Case, result: ModalAnalysis) -> None:
         string_attr(f, "case", case_to_toml(case))
         dataset(f, "mode", np.arange(result.natural_frequencies.size), "1", ("mode",))
         dataset(f, "node", np.arange(result.z.size), "1", ("node",))
-        names = np.array(COMPONENTS, dtype=object)
+        names = np.array(DOFNAMES, dtype=object)
         dataset(f, "component", names, "1", ("component",), dtype=h5py.string_dtype())
         dataset(f, "natural_frequencies", result.natural_frequencies, "rad/s", ("mode",))
         _put_shape(f, "natural_mode_shape", result.natural_mode_shape, ("mode",))

@@ -23,10 +23,10 @@ from typing import TYPE_CHECKING, TypeVar
 import numpy as np
 
 from .errors import CaseError, InputError
-from .fem import DOFS_PER_NODE, U, V
+from .fem import DOF_SYMBOLS, DOF_UNITS, TRANSLATIONS, nodal
 from .modal import ModalAnalysis
-from .modes_io import RPM_PER_RAD_S
 from .readers import BoundaryTable, SpinHistory, TorqueHistory, case_title
+from .report import RPM_PER_RAD_S
 from .waterfall import ORDERS, NodeHistory, Waterfall
 
 if TYPE_CHECKING:
@@ -39,8 +39,8 @@ COLORMAP = "viridis"
 FIGSIZE = (8.0, 5.0)  # inches; at DPI, 800 x 500 px
 DPI = 100
 FORMATS = (".png", ".pdf", ".svg")
-SYMBOL = {"u": "u", "v": "v", "phi": "φ", "theta": "θ", "whirl": "whirl"}
-DISPLAY = {"m": ("mm", 1e3), "rad": ("mrad", 1e3)}
+SYMBOL = DOF_SYMBOLS | {"whirl": "whirl"}
+DISPLAY = {"m": ("mm", 1e3), "rad": ("mrad", 1e3)}  # the SI unit of a DOF -> the unit shown, and its factor
 """Plotted unit and factor for each SI unit of a response."""
 T = TypeVar("T")
 
@@ -134,7 +134,7 @@ def centreline(shape: np.ndarray) -> np.ndarray:
     The shape is stored with its peak translation real, so at phase 0 the peak node is displaced
     by ``(Re u_p, Re v_p)``; every node's ``(Re u, Re v)`` is projected on that direction.
     """
-    u, v = shape[U::DOFS_PER_NODE].real, shape[V::DOFS_PER_NODE].real
+    u, v = (nodal(shape, c).real for c in TRANSLATIONS)
     peak = np.argmax(np.hypot(u, v))
     direction = np.array([u[peak], v[peak]]) / np.hypot(u[peak], v[peak])
     return u * direction[0] + v * direction[1]
@@ -179,7 +179,7 @@ def _labels(runs: Sequence[NodeHistory | SpinHistory]) -> tuple[str, list[str | 
 
 
 def _response_units(dof: str) -> tuple[str, float]:
-    return DISPLAY["rad" if dof in ("phi", "theta") else "m"]
+    return DISPLAY[DOF_UNITS.get(dof, "m")]
 
 
 def _speed_units(rpm: bool) -> tuple[str, float]:

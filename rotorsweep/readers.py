@@ -18,10 +18,11 @@ import h5py
 import numpy as np
 
 from .errors import CaseError
+from .fem import DOFNAMES
 from .h5io import as_array, read_string_attr
 
 _SERIES = {"spin/angle": ("time",), "spin/speed": ("time",)}
-_RESPONSE = {f"response/{name}": ("time", "node") for name in ("u", "v", "phi", "theta")}
+_RESPONSE = {f"response/{name}": ("time", "node") for name in DOFNAMES}
 _CAMPBELL = {f"campbell/{name}": ("speed", "mode") for name in ("frequency", "damping_ratio", "whirl")}
 _CRITICALS = {f"critical_speeds/{name}": ("critical",) for name in ("speed", "whirl", "damping_ratio", "rest_frequency")}
 LAYOUTS: dict[str, dict[str, tuple[str | int, ...]]] = {

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
-from .fem import DOFS_PER_NODE, U, V
+from .fem import U, V, nodal
 from .harmonic import translation_axes, unit_response
 from .model import RotorModel
 
@@ -195,7 +195,7 @@ def sag_error(model: RotorModel, basis: np.ndarray, sag: np.ndarray) -> float:
     alone (its Galerkin solution under the load ``K sag``), relative to the largest translation of ``sag``."""
     k = model.stiffness
     kept = basis @ np.linalg.solve(basis.T @ k @ basis, basis.T @ (k @ sag))
-    translation = lambda x: np.hypot(x[U::DOFS_PER_NODE], x[V::DOFS_PER_NODE])  # noqa: E731
+    translation = lambda x: np.hypot(nodal(x, U), nodal(x, V))  # noqa: E731
     return float(translation(kept - sag).max() / translation(sag).max())
 
 

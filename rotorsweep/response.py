@@ -39,7 +39,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .fem import DOFS_PER_NODE, U, V, dof
+from .fem import U, V, dof, nodal
 from .harmonic import orbit_axes, response_function, translation_axes, unit_response
 from .model import Bearings, RotorModel
 from .reduction import modal_basis
@@ -114,12 +114,12 @@ class SteadyWhirl:
     @property
     def u(self) -> np.ndarray:
         """Complex x deflection (n, nodes) m."""
-        return self.x[:, U::DOFS_PER_NODE]
+        return nodal(self.x, U)
 
     @property
     def v(self) -> np.ndarray:
         """Complex y deflection (n, nodes) m."""
-        return self.x[:, V::DOFS_PER_NODE]
+        return nodal(self.x, V)
 
     @property
     def major(self) -> np.ndarray:

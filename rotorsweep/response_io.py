@@ -36,7 +36,7 @@ from rich.table import Table
 from .case import Case, case_hash, case_to_toml
 from .drive import drive_from_case, load_curve, load_from_case, steady_torque
 from .errors import CaseError
-from .fem import DOFS_PER_NODE, PHI, THETA, U, V
+from .fem import DOF_UNITS, DOFNAMES, nodal
 from .h5io import as_array, atomic_h5, dataset, read_string_attr, string_attr
 from .modal import critical_speeds
 from .model import RotorModel, build_model
@@ -326,8 +326,8 @@ def write_response(path: str | Path, case: Case, result: ResponseResult) -> None
         _put(f.create_group("nodes"), "z", result.z, "m", ("node",))
 
         g = f.create_group("response")
-        for name, component, units in (("u", U, "m"), ("v", V, "m"), ("phi", PHI, "rad"), ("theta", THETA, "rad")):
-            _put_complex(g, name, w.x[:, component::DOFS_PER_NODE], units, ("speed", "node"))
+        for component, name in enumerate(DOFNAMES):
+            _put_complex(g, name, nodal(w.x, component), DOF_UNITS[name], ("speed", "node"))
         g = f.create_group("bearing")
         _put_complex(g, "force_x", w.bearing_force[..., 0], "N", ("speed", "bearing_number"))
         _put_complex(g, "force_y", w.bearing_force[..., 1], "N", ("speed", "bearing_number"))

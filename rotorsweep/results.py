@@ -13,6 +13,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
+from .fem import DOF_UNITS
 from .h5io import dataset, read_string_attr, string_attr
 from .readers import open_result
 from .verdict import SteadyBalance, Verdict
@@ -20,7 +21,7 @@ from .verdict import SteadyBalance, Verdict
 SPIN_UNITS = {"angle": "rad", "speed": "rad/s", "drive_torque": "N m", "load_torque": "N m"}
 CONTROLLER_UNITS = {"commanded_torque": "N m", "torque_limited": "1"}
 SERIES_DTYPE = {"torque_limited": np.int8}
-RESPONSE_UNITS = {"u": "m", "v": "m", "phi": "rad", "theta": "rad"}
+RESPONSE_UNITS = DOF_UNITS
 BEARING_UNITS = {"force_x": "N", "force_y": "N"}
 ENERGY_UNITS = {name: "J" for name in ("kinetic", "potential", "drive_work", "load_work", "dissipated")}
 

@@ -11,7 +11,7 @@ import numpy as np
 from .case import Case, case_hash, case_to_toml
 from .drive import load_curve, steady_torque
 from .errors import SolverError
-from .fem import DOFS_PER_NODE, PHI, THETA, U, V
+from .fem import DOFNAMES, DOFS_PER_NODE, U, V, nodal
 from .h5io import atomic_h5
 from .model import Bearings
 from .plan import RunPlan, plan_run
@@ -85,10 +85,7 @@ class Sampler:
         return self.problem.sample_torques(chunk.t, chunk.y, chunk.motion) | {
             "spin/angle": q[-1],
             "spin/speed": qd[-1],
-            "response/u": x[U::DOFS_PER_NODE].T,
-            "response/v": x[V::DOFS_PER_NODE].T,
-            "response/phi": x[PHI::DOFS_PER_NODE].T,
-            "response/theta": x[THETA::DOFS_PER_NODE].T,
+            **{f"response/{name}": nodal(x.T, c) for c, name in enumerate(DOFNAMES)},
             "bearing/force_x": force[0],
             "bearing/force_y": force[1],
             "energy/kinetic": kinetic,
