@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .case import Case, case_to_toml
+from .case import Case, case_to_toml, key_unit, value_text
 from .errors import InputError
 from .executors import Runner
 from .h5io import atomic_h5, dataset, string_attr
@@ -35,14 +35,12 @@ from .study import (
     Row,
     column_name,
     is_number,
-    key_unit,
     parse_vary,
     read_base,
     resolve_point,
     run_points,
     study_directory,
     unique_files,
-    value_text,
     write_csv,
 )
 
@@ -258,7 +256,7 @@ def build_boundary(
     values = [lo.values[0][1] for lo, _ in ends]
     bad = next((v for v in values if not is_number(v)), None)
     if bad is not None:
-        raise InputError("vary", f"{variation.key}={value_text(bad)}", "a boundary needs numbers to fit against")
+        raise InputError("vary", f"{variation.key}={value_text(bad, compact=True)}", "a boundary needs numbers to fit against")
     quasi_static = tuple(quasi_static_threshold(lo.case, critical, key) for lo, _ in ends)
     return BoundaryStudy(
         base, data, critical, variation.key, variation.texts, tuple(map(float, values)), key, low, high, tol,

@@ -12,7 +12,6 @@ serves each kind of ``rotorsweep plot``: :mod:`rotorsweep.figures`.
 
 from __future__ import annotations
 
-import json
 import os
 import sys
 import tomllib
@@ -22,6 +21,7 @@ from typing import TYPE_CHECKING, TypeVar
 
 import numpy as np
 
+from .case import value_text
 from .errors import CaseError, InputError
 from .fem import DOF_SYMBOLS, DOF_UNITS, TRANSLATIONS, nodal
 from .modal import ModalAnalysis
@@ -109,12 +109,6 @@ def flatten(tree: dict, prefix: str = "") -> dict[str, object]:
     return flat
 
 
-def _format(value: object) -> str:
-    if isinstance(value, float):
-        return f"{value:g}"
-    return json.dumps(value) if isinstance(value, str) else str(value)
-
-
 def case_labels(cases: Sequence[str], names: Sequence[str]) -> list[str]:
     """One label per case TOML: ``key = value`` for every key whose value differs between the cases.
 
@@ -122,10 +116,10 @@ def case_labels(cases: Sequence[str], names: Sequence[str]) -> list[str]:
     """
     flats = [flatten(tomllib.loads(case)) for case in cases]
     keys = sorted({key for flat in flats for key in flat})
-    differing = [key for key in keys if len({_format(flat.get(key, "–")) for flat in flats}) > 1]
+    differing = [key for key in keys if len({value_text(flat.get(key, "–")) for flat in flats}) > 1]
     if not differing:
         return list(names)
-    return [", ".join(f"{key} = {_format(flat.get(key, '–'))}" for key in differing) for flat in flats]
+    return [", ".join(f"{key} = {value_text(flat.get(key, '–'))}" for key in differing) for flat in flats]
 
 
 def centreline(shape: np.ndarray) -> np.ndarray:

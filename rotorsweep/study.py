@@ -20,13 +20,12 @@ import tomllib
 from collections.abc import Hashable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Protocol, get_args, get_origin
+from typing import Any, Protocol
 
 import h5py
 import numpy as np
-from pydantic import BaseModel
 
-from .case import Case, apply_overrides, case_from_dict, case_hash, case_to_toml, load_case
+from .case import Case, apply_overrides, case_from_dict, case_hash, case_to_toml, load_case, value_text
 from .errors import CaseError, InputError
 from .executors import Runner
 from .h5io import dataset, exclusive
@@ -45,45 +44,11 @@ _MAX_STEM = 200  # characters; longer names end in a hash of the full name
 # --- keys and values ---------------------------------------------------------------------------
 
 
-def _table_of(annotation: Any) -> type[BaseModel] | None:
-    """The model of a table or array-of-tables field, else None."""
-    if get_origin(annotation) is tuple:
-        annotation = get_args(annotation)[0]
-    return annotation if isinstance(annotation, type) and issubclass(annotation, BaseModel) else None
-
-
-def key_unit(key: str) -> str:
-    """The SI unit of the case key ``key`` (a ``--set`` path) from the schema; ``"1"`` if it has none."""
-    model: type[BaseModel] | None = Case
-    info = None
-    for segment in key.split("."):
-        if segment.isdigit() and info is not None and get_origin(info.annotation) is tuple:
-            continue
-        if model is None or segment not in model.model_fields:
-            raise CaseError(f"unknown key '{key}'")
-        info = model.model_fields[segment]
-        model = _table_of(info.annotation)
-    return (info.json_schema_extra or {}).get("unit", "1")
-
-
 def column_name(name: str, unit: str | None) -> str:
     """``name`` with its unit as a suffix: ``final_speed`` in rad/s is ``final_speed_rad_s``."""
     if unit in (None, "", "1"):
         return name
     return f"{name}_{unit.replace('^', '').replace(' ', '_').replace('/', '_')}"
-
-
-def value_text(value: Any) -> str:
-    """A short canonical text of a TOML value, for file names and tables."""
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, float):
-        return repr(value)
-    if isinstance(value, (list, tuple)):
-        return "[" + ",".join(map(value_text, value)) + "]"
-    if isinstance(value, Mapping):
-        return "{" + ",".join(f"{k}={value_text(v)}" for k, v in value.items()) + "}"
-    return str(value)
 
 
 def is_number(value: Any) -> bool:
@@ -101,7 +66,7 @@ def value_at(data: Mapping[str, Any], key: str) -> Any:
 
 def file_stem(assignments: Sequence[tuple[str, Any]]) -> str:
     """Filesystem-safe file name (without ``.h5``) of a point: ``unbalance.0.mass=0.006``."""
-    full = SEPARATOR.join(f"{key}={value_text(value)}" for key, value in assignments)
+    full = SEPARATOR.join(f"{key}={value_text(value, compact=True)}" for key, value in assignments)
     stem = _UNSAFE.sub("_", full)
     if len(stem) > _MAX_STEM:
         stem = stem[: _MAX_STEM - 17] + "-" + hashlib.sha256(full.encode()).hexdigest()[:16]
@@ -188,7 +153,7 @@ def unique_files(points: Sequence[Point]) -> None:
     seen: dict[str, Point] = {}
     for point in points:
         if point.file in seen:
-            first, second = (", ".join(f"{k}={value_text(v)}" for k, v in p.values) for p in (seen[point.file], point))
+            first, second = (", ".join(f"{k}={value_text(v, compact=True)}" for k, v in p.values) for p in (seen[point.file], point))
             raise CaseError(f"points {first} and {second} would share the file {point.file}: give distinct values")
         seen[point.file] = point
 

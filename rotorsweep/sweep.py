@@ -18,7 +18,7 @@ from typing import Any
 
 import h5py
 
-from .case import Case, case_to_toml
+from .case import Case, case_to_toml, key_unit, value_text
 from .errors import InputError
 from .executors import Runner
 from .h5io import atomic_h5, string_attr
@@ -31,7 +31,6 @@ from .study import (
     Variation,
     column_name,
     is_number,
-    key_unit,
     parse_vary,
     put_column,
     read_base,
@@ -39,7 +38,6 @@ from .study import (
     run_points,
     study_directory,
     unique_files,
-    value_text,
     write_csv,
 )
 
@@ -117,7 +115,7 @@ def value_columns(keys: Sequence[str], values: Sequence[Sequence[Any]]) -> list[
             unit = key_unit(key)
             columns.append(Column(column_name(key, unit), [float(c) for c in cells], unit))
         else:
-            columns.append(Column(key, [value_text(c) for c in cells], None))
+            columns.append(Column(key, [value_text(c, compact=True) for c in cells], None))
     return columns
 
 

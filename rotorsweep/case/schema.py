@@ -1,41 +1,30 @@
-"""Case schema: the typed, immutable description of one rotor, its drive and its run.
+"""The case schema: the typed, immutable description of one rotor, its drive and its runs.
 
-A case is read from TOML, ``--set KEY=VALUE`` overrides are applied, and the result is
-validated into a frozen :class:`Case`. The core reads only :class:`Case` objects, never
-raw dictionaries. All quantities are SI (m, kg, s, rad, N, Pa). Node numbers are 1-based
-as in the paper; array indices in key paths such as ``unbalance.0.mass`` are 0-based.
-Every problem is reported as one :class:`~rotorsweep.errors.CaseError` naming the key.
+Every key states its SI unit (``_quantity(..., unit=...)``); node numbers are 1-based as in the
+paper.  The sections that are settings of an analysis are named for what they hold
+(``ModelOptions``, ``RunSettings``, ``ModesSettings``, ``VerdictThresholds``, ``ResponseSettings``);
+their TOML tables keep the short names (``[model]``, ``[run]``, ...).
 """
 
 from __future__ import annotations
 
-import difflib
-import hashlib
-import json
 import math
-import tomllib
-from collections.abc import Mapping, Sequence
-from copy import deepcopy
-from pathlib import Path
-from types import UnionType
-from typing import Annotated, Any, Literal, Union, get_args, get_origin
+from collections.abc import Mapping
+from typing import Annotated, Any, Literal
 
 import annotated_types
-import tomli_w
 from pydantic import (
     BaseModel,
     BeforeValidator,
     ConfigDict,
     Field,
     Strict,
-    ValidationError,
     model_serializer,
     model_validator,
 )
-from pydantic.fields import FieldInfo
 from pydantic_core import PydanticCustomError
 
-from rotorsweep.errors import CaseError, InputError
+from ..errors import CaseError
 
 Real = Annotated[float, Strict()]
 """A float; integers are accepted, booleans and strings are not. NaN/inf are rejected by the models."""
@@ -321,7 +310,7 @@ def _check_curve(speeds: tuple[float, ...], torques: tuple[float, ...]) -> None:
         raise ValueError(f"drive.speeds must be strictly increasing (rad/s): {list(speeds)!r}")
 
 
-class Model(_Frozen):
+class ModelOptions(_Frozen):
     """Structural model options."""
 
     order: Annotated[Literal[2, 4], BeforeValidator(_integer_only)] = 4
@@ -332,7 +321,7 @@ class Model(_Frozen):
     ``free`` (a floating bearing: no stretching)."""
 
 
-class Run(_Frozen):
+class RunSettings(_Frozen):
     """Time integration of the run-up."""
 
     duration: Real = _quantity(10.0, unit="s", gt=0)
@@ -346,7 +335,7 @@ class Run(_Frozen):
     chunk: Real = _quantity(1.0, unit="s", gt=0)
 
 
-class Modes(_Frozen):
+class ModesSettings(_Frozen):
     """Campbell diagram: modes of the linearised rotor on a grid of spin speeds."""
 
     max_speed: Real = _quantity(3000.0, unit="rad/s", gt=0)
@@ -354,7 +343,7 @@ class Modes(_Frozen):
     count: Int = Field(8, ge=1)
 
 
-class Verdict(_Frozen):
+class VerdictThresholds(_Frozen):
     """Thresholds for judging whether the run-up passed or was captured at a critical speed."""
 
     band: Real = _quantity(0.15, unit="1", gt=0, lt=1)
@@ -362,7 +351,7 @@ class Verdict(_Frozen):
     capture_revolutions: Real = _quantity(20.0, unit="rev", gt=0)
 
 
-class Response(_Frozen):
+class ResponseSettings(_Frozen):
     """Steady 1X unbalance response (``rotorsweep response``) on a grid of spin speeds.
 
     The grid is ``points`` equal steps up to ``max_speed`` (``modes.max_speed`` when not given),
@@ -377,7 +366,7 @@ class Response(_Frozen):
     nonlinear: Annotated[bool, Strict()] = False
 
     @model_validator(mode="after")
-    def _one_grid(self) -> Response:
+    def _one_grid(self) -> ResponseSettings:
         if self.speeds is not None and self.max_speed is not None:
             raise ValueError("give response.speeds (rad/s) or response.max_speed (rad/s), not both")
         if self.speeds is not None and not self.speeds:
@@ -415,11 +404,11 @@ class Case(_Frozen):
     disk: tuple[Disk, ...] = ()
     unbalance: tuple[Unbalance, ...] = ()
     drive: Drive = Drive()
-    model: Model = Model()
-    run: Run = Run()
-    modes: Modes = Modes()
-    verdict: Verdict = Verdict()
-    response: Response = Response()
+    model: ModelOptions = ModelOptions()
+    run: RunSettings = RunSettings()
+    modes: ModesSettings = ModesSettings()
+    verdict: VerdictThresholds = VerdictThresholds()
+    response: ResponseSettings = ResponseSettings()
 
     @model_validator(mode="after")
     def _located_on_shaft(self) -> Case:
@@ -434,253 +423,3 @@ class Case(_Frozen):
         if drive.kind == "torque" and drive.torque is None and drive.acceleration is None:
             raise CaseError("drive: give drive.torque (N m) or drive.acceleration (rad/s^2)")
         return drive
-
-
-# --- error messages -------------------------------------------------------------------------
-
-
-def _show(value: Any, limit: int = 60) -> str:
-    """A value as it would be written in TOML, shortened to ``limit`` characters."""
-    if isinstance(value, bool):
-        text = "true" if value else "false"
-    elif isinstance(value, str):
-        text = json.dumps(value, ensure_ascii=False)
-    elif isinstance(value, Mapping):
-        text = "{" + ", ".join(f"{k} = {_show(v, limit)}" for k, v in value.items()) + "}"
-    elif isinstance(value, (list, tuple)):
-        text = "[" + ", ".join(_show(v, limit) for v in value) + "]"
-    else:
-        text = str(value)
-    return text if len(text) <= limit else text[: limit - 3] + "..."
-
-
-def _submodel(annotation: Any) -> type[BaseModel] | None:
-    """The model class of a table field or of an array-of-tables field, else None."""
-    if get_origin(annotation) is tuple:
-        annotation = get_args(annotation)[0]
-    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
-        return annotation
-    return None
-
-
-def _field_at(loc: tuple[str | int, ...]) -> tuple[FieldInfo | None, bool]:
-    """The field a pydantic error location points at, and whether it points into an array item."""
-    model: type[BaseModel] | None = Case
-    info, item = None, False
-    for part in loc:
-        if isinstance(part, int):
-            item = True
-            continue
-        if model is None or part not in model.model_fields:
-            return None, False
-        info, item = model.model_fields[part], False
-        model = _submodel(info.annotation)
-    return info, item
-
-
-def _scalar_type(annotation: Any) -> Any:
-    """The value type of a scalar field, without ``| None`` and ``Annotated`` metadata."""
-    if get_origin(annotation) in (Union, UnionType):
-        annotation = next(a for a in get_args(annotation) if a is not type(None))
-    if get_origin(annotation) is Annotated:
-        annotation = get_args(annotation)[0]
-    return annotation
-
-
-def _number_or_array(annotation: Any) -> list[Any] | None:
-    """The metadata of the number of a ``number | tuple[number, ...]`` field (a bearing coefficient), else None."""
-    members = get_args(annotation) if get_origin(annotation) in (Union, UnionType) else ()
-    if len(members) != 2 or get_origin(members[1]) is not tuple:
-        return None
-    return list(get_args(members[0])[1:]) if get_origin(members[0]) is Annotated else []
-
-
-_BOUNDS = (("gt", ">"), ("ge", ">="), ("lt", "<"), ("le", "<="))
-
-
-def _expected(path: str, info: FieldInfo, item: bool) -> str:
-    """What the field at ``path`` accepts, in words, with its range and unit."""
-    table = _submodel(info.annotation)
-    if table is not None:
-        if get_origin(info.annotation) is tuple and not item:
-            return f"an array of tables [[{path}]]"
-        return f"a table with keys {', '.join(table.model_fields)}"
-    unit = (info.json_schema_extra or {}).get("unit", "1")
-    either = _number_or_array(info.annotation)
-    if either is not None:
-        bounds = " and ".join(f"{op} {getattr(m, name)!r}" for m in either for name, op in _BOUNDS if hasattr(m, name))
-        number = f"a finite number {bounds}".strip()
-        return f"{number} ({unit})" if item else f"{number} ({unit}), or an array of them, one per speeds"
-    kind = _scalar_type(info.annotation)
-    if get_origin(kind) is Literal:
-        choices = [_show(v) for v in get_args(kind)]
-        return ", ".join(choices[:-1]) + " or " + choices[-1]
-    if kind is str:
-        return "a string"
-    if get_origin(kind) is tuple:
-        return f"a finite number ({unit})" if item else f"an array of finite numbers ({unit})"
-    bounds = [f"{op} {getattr(m, name)!r}" for m in info.metadata for name, op in _BOUNDS if hasattr(m, name)]
-    text = " ".join(["an integer" if kind is int else "a finite number", " and ".join(bounds)]).strip()
-    return text if unit == "1" else f"{text} ({unit})"
-
-
-def _unknown_key(loc: tuple[str | int, ...]) -> str:
-    """Message for a key that the table at ``loc[:-1]`` does not have, with the closest known names."""
-    path = ".".join(map(str, loc))
-    parent = loc[:-1]
-    info, _ = _field_at(parent) if parent else (None, False)
-    model = _submodel(info.annotation) if info is not None else Case
-    names = list(model.model_fields) if model is not None else []
-    close = difflib.get_close_matches(str(loc[-1]), names, n=1)
-    if close:
-        return f"unknown key '{path}'; did you mean '{close[0]}'?"
-    return f"unknown key '{path}'; allowed here: {', '.join(names)}"
-
-
-def _without_member_tags(loc: tuple[str | int, ...]) -> tuple[str | int, ...]:
-    """``loc`` without the names pydantic gives the members of a union (``constrained-float``, ``tuple[...]``)."""
-    def member(part: str | int) -> bool:
-        return isinstance(part, str) and (part == "float" or part.startswith(("tuple[", "constrained-")))
-
-    return tuple(part for part in loc if not member(part))
-
-
-def _describe(error: Mapping[str, Any]) -> str:
-    """One user-facing line for one pydantic error."""
-    loc = _without_member_tags(tuple(error["loc"]))
-    path = ".".join(map(str, loc))
-    kind = error["type"]
-    if kind == "extra_forbidden":
-        return _unknown_key(loc)
-    if kind == "value_error":
-        text = str(error["ctx"]["error"])
-        return f"{path}: {text}" if path else text
-    if not loc:
-        return "a case must be a table of keys and values"
-    info, item = _field_at(loc)
-    if info is None:
-        return f"{path}: {error['msg']}"
-    if kind in ("missing", "too_short") and get_origin(info.annotation) is tuple and not item:
-        return f"at least one [[{path}]] is required"
-    if kind == "missing":
-        return f"missing required key '{path}': expected {_expected(path, info, item)}"
-    return f"{path} = {_show(error['input'])} is not allowed: expected {_expected(path, info, item)}"
-
-
-def _first_problem(exc: ValidationError) -> str:
-    """The message of the most telling error: unknown keys first (a typo explains a missing key)."""
-    errors = exc.errors(include_url=False)
-    # a number-or-array field fails on both members; the member of the other kind is the lesser news
-    telling = [e for e in errors if e["type"] not in ("float_type", "tuple_type")]
-    if not telling:  # neither member took the value: the deepest location is the item that is wrong
-        return _describe(max(errors, key=lambda e: len(e["loc"])))
-    return _describe(min(telling, key=lambda e: e["type"] != "extra_forbidden"))
-
-
-# --- overrides ------------------------------------------------------------------------------
-
-
-def _parse_value(raw: str) -> Any:
-    """A ``--set`` value: a TOML value (``6e-3``, ``"motor"``, ``true``, ``[1, 2]``) or else the bare string."""
-    try:
-        parsed = tomllib.loads(f"value = {raw}")
-    except tomllib.TOMLDecodeError:
-        return raw
-    return parsed["value"] if len(parsed) == 1 else raw
-
-
-def _is_index(segment: str) -> bool:
-    return segment.isascii() and segment.isdigit()
-
-
-def _set_path(root: dict[str, Any], keys: list[str], value: Any, text: str) -> None:
-    """Set ``value`` at the dotted ``keys`` of ``root``, creating missing tables; ``text`` names the override."""
-    node: Any = root
-    for depth, segment in enumerate(keys):
-        here = ".".join(keys[:depth]) or "the case"
-        if isinstance(node, list):
-            if not _is_index(segment) or int(segment) >= len(node):
-                entries = f"indices 0..{len(node) - 1}" if node else "no entries"
-                raise InputError("overrides", text, f"{here} is an array with {entries}, so '{segment}' does not exist")
-            key: str | int = int(segment)
-        elif isinstance(node, dict):
-            if _is_index(segment):
-                raise InputError(
-                    "overrides", text, f"{here} is a table, not an array; its keys are: {', '.join(node) or 'none'}"
-                )
-            key = segment
-        else:
-            raise InputError("overrides", text, f"{here} = {_show(node)} is a value, not a table or an array")
-        if depth == len(keys) - 1:
-            node[key] = value
-            return
-        if isinstance(node, dict) and key not in node:
-            if _is_index(keys[depth + 1]):
-                raise InputError("overrides", text, f"the case has no {'.'.join(keys[: depth + 1])} array to index")
-            node[key] = {}
-        node = node[key]
-
-
-def apply_overrides(data: Mapping[str, Any], overrides: Sequence[str]) -> dict[str, Any]:
-    """A copy of raw case ``data`` with each ``KEY=VALUE`` override applied in order.
-
-    KEY is a dotted path whose integer segments index arrays of tables from 0
-    (``unbalance.0.mass``); VALUE is parsed as a TOML value, falling back to a bare string.
-    """
-    result = deepcopy(dict(data))
-    for text in overrides:
-        key, sep, raw = text.partition("=")
-        keys = [k.strip() for k in key.split(".")]
-        if not sep or not all(keys):
-            raise InputError("overrides", repr(text), "expected KEY=VALUE with a dotted KEY, e.g. unbalance.0.mass=6e-3")
-        _set_path(result, keys, _parse_value(raw.strip()), text)
-    return result
-
-
-# --- loading and writing --------------------------------------------------------------------
-
-
-def _read_toml(path: Path) -> dict[str, Any]:
-    """The TOML document in ``path``; unreadable or malformed files raise CaseError."""
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise CaseError(f"case file not found: {path}") from None
-    except UnicodeDecodeError as exc:
-        raise CaseError(f"{path}: not UTF-8 text (byte {exc.start})") from None
-    except OSError as exc:
-        raise CaseError(f"cannot read case file {path}: {exc.strerror or exc}") from None
-    try:
-        return tomllib.loads(text.removeprefix("\ufeff"))  # a byte-order mark is not part of the document
-    except tomllib.TOMLDecodeError as exc:
-        raise CaseError(f"{path}: invalid TOML: {exc}") from None
-    except RecursionError:
-        raise CaseError(f"{path}: invalid TOML: arrays or tables nested too deeply for a case") from None
-
-
-def case_from_dict(data: Mapping[str, Any]) -> Case:
-    """Validate a raw case (as parsed from TOML) into a :class:`Case`; problems raise CaseError."""
-    try:
-        return Case.model_validate(data)
-    except ValidationError as exc:
-        raise CaseError(_first_problem(exc)) from None
-
-
-def load_case(path: str | Path, overrides: Sequence[str] = ()) -> Case:
-    """Read the TOML case file ``path``, apply ``KEY=VALUE`` overrides, and validate it."""
-    return case_from_dict(apply_overrides(_read_toml(Path(path)), overrides))
-
-
-def case_to_dict(case: Case) -> dict[str, Any]:
-    """The resolved case as TOML-ready data: every default filled in, unset optional keys left out."""
-    return case.model_dump(mode="json", exclude_none=True)
-
-
-def case_to_toml(case: Case) -> str:
-    """The resolved case as a TOML document that :func:`load_case` reads back to an equal case."""
-    return tomli_w.dumps(case_to_dict(case))
-
-
-def case_hash(case: Case) -> str:
-    """SHA-256 (hex) of the resolved case's canonical TOML; equal cases have equal hashes."""
-    return hashlib.sha256(case_to_toml(case).encode("utf-8")).hexdigest()
