@@ -504,12 +504,8 @@ def response(
 ) -> None:
     """Steady 1X unbalance response, API 684 figures, resistive torque and run-up prediction per critical speed."""
     from rotorsweep.h5io import check_output_file
-    from rotorsweep.response_io import (
-        compute_response,
-        response_table,
-        summary,
-        write_response,
-    )
+    from rotorsweep.report import response_table
+    from rotorsweep.response_io import compute_response, summary, write_response
 
     loaded = load(case, overrides)
     check_output_file(output, [case])

@@ -10,6 +10,7 @@ import contextlib
 import math
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from rich import box
 from rich.console import Console
@@ -17,11 +18,14 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 from rich.table import Table
 from rich.text import Text
 
-from .modal import ModalAnalysis
 from .progress import ProgressCallback
 from .readers import case_title, shorten
 from .results import RunFile
 from .verdict import Verdict
+
+if TYPE_CHECKING:  # the analyses' results: their modules load with the commands that make them
+    from .modal import ModalAnalysis
+    from .response_io import ResponseResult
 
 RPM_PER_RAD_S = 60.0 / (2.0 * math.pi)
 MESSAGE_LIMIT = 500
@@ -197,4 +201,38 @@ def modes_table(result: ModalAnalysis) -> Table:
             str(i), names[int(whirl)], f"{speed:.2f}", f"{speed * RPM_PER_RAD_S:.0f}", f"{rest:.2f}", f"{zeta:.4g}",
             f"{delta:.4g}",
         )
+    return table
+
+
+def response_table(result: ResponseResult) -> Table:
+    """Per forward critical speed: peak, amplification factor, separation margin, torques, reach."""
+    table = Table(title=f"Steady 1X unbalance response up to {result.whirl.speed.max():.6g} rad/s",
+                  box=box.SIMPLE_HEAD, collapse_padding=True, pad_edge=False)
+    headers = (("#", ""), ("ω_c", "rad/s"), ("N_c", "rad/s"), ("peak", "mm"), ("node", ""), ("AF", ""), ("SM", "%"),
+               ("T_res max", "mN m"), ("pass", "mN m"), ("reach", ""))
+    for name, unit in headers:  # units below the names: the table fits in 80 columns
+        table.add_column(f"{name}\n({unit})" if unit else name, justify="right")
+    for r, reach in zip(result.resonances, result.within_reach):
+        n = r.peak_node
+        table.add_row(
+            str(r.index), f"{r.speed:.1f}", f"{r.peak_speed[n]:.1f}", f"{r.peak_amplitude[n] * 1e3:.4f}", str(n + 1),
+            _fmt(r.amplification_factor[n], ".3g"), _fmt(r.separation_margin(result.operating_speed), ".3g"),
+            f"{r.resistive_torque_peak * 1e3:.4g}", f"{r.pass_torque * 1e3:.4g}", "yes" if reach else "no",
+        )
+    p = result.prediction
+    if result.nonlinear is not None:
+        q = result.nonlinear.prediction
+        if q is not None and q.outcome == "captured":
+            extra = f"; order 4: captured at critical {q.captured_index}, {q.captured_speed:.2f} rad/s"
+        else:
+            extra = f"; {result.nonlinear.note}" if q is None else "; order 4: passed"
+    else:
+        extra = ""
+    if p is None:
+        table.caption = "no drive torque: no run-up prediction"
+    elif p.outcome == "captured":
+        table.caption = f"prediction: captured at critical {p.captured_index}, {p.captured_speed:.2f} rad/s"
+    else:
+        table.caption = "prediction: passed every critical speed within reach"
+    table.caption += extra
     return table

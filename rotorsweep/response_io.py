@@ -30,8 +30,6 @@ from pathlib import Path
 
 import h5py
 import numpy as np
-from rich import box
-from rich.table import Table
 
 from .case import Case, case_hash, case_to_toml
 from .drive import drive_from_case, load_curve, load_from_case, steady_torque
@@ -422,42 +420,3 @@ def read_response(path: str | Path) -> ResponseFile:
             ),
             operating_speed=float(f.attrs["operating_speed"]),
         )
-
-
-def _cell(value: float) -> str:
-    """A table cell: 3 significant digits, or a dash for NaN (not reached, or no operating speed)."""
-    return f"{value:.3g}" if math.isfinite(value) else "–"
-
-
-def response_table(result: ResponseResult) -> Table:
-    """Per forward critical speed: peak, amplification factor, separation margin, torques, reach."""
-    table = Table(title=f"Steady 1X unbalance response up to {result.whirl.speed.max():.6g} rad/s",
-                  box=box.SIMPLE_HEAD, collapse_padding=True, pad_edge=False)
-    headers = (("#", ""), ("ω_c", "rad/s"), ("N_c", "rad/s"), ("peak", "mm"), ("node", ""), ("AF", ""), ("SM", "%"),
-               ("T_res max", "mN m"), ("pass", "mN m"), ("reach", ""))
-    for name, unit in headers:  # units below the names: the table fits in 80 columns
-        table.add_column(f"{name}\n({unit})" if unit else name, justify="right")
-    for r, reach in zip(result.resonances, result.within_reach):
-        n = r.peak_node
-        table.add_row(
-            str(r.index), f"{r.speed:.1f}", f"{r.peak_speed[n]:.1f}", f"{r.peak_amplitude[n] * 1e3:.4f}", str(n + 1),
-            _cell(r.amplification_factor[n]), _cell(r.separation_margin(result.operating_speed)),
-            f"{r.resistive_torque_peak * 1e3:.4g}", f"{r.pass_torque * 1e3:.4g}", "yes" if reach else "no",
-        )
-    p = result.prediction
-    if result.nonlinear is not None:
-        q = result.nonlinear.prediction
-        if q is not None and q.outcome == "captured":
-            extra = f"; order 4: captured at critical {q.captured_index}, {q.captured_speed:.2f} rad/s"
-        else:
-            extra = f"; {result.nonlinear.note}" if q is None else "; order 4: passed"
-    else:
-        extra = ""
-    if p is None:
-        table.caption = "no drive torque: no run-up prediction"
-    elif p.outcome == "captured":
-        table.caption = f"prediction: captured at critical {p.captured_index}, {p.captured_speed:.2f} rad/s"
-    else:
-        table.caption = "prediction: passed every critical speed within reach"
-    table.caption += extra
-    return table
