@@ -227,7 +227,14 @@ class RotorModel:
 
 
 def section_properties(outer: np.ndarray, inner: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Area ``A = pi (ro^2 - ri^2)`` (m^2) and diametral second moment ``I = pi (ro^4 - ri^4)/4`` (m^4)."""
+    """Area ``A = pi (ro^2 - ri^2)`` (m^2) and diametral second moment ``I = pi (ro^4 - ri^4)/4`` (m^4).
+
+    A tube of 2 and 1 m radii: ``A = 3 pi`` and ``I = 15 pi / 4``.
+
+    >>> area, second_moment = section_properties(np.array(2.0), np.array(1.0))
+    >>> bool(np.isclose(area, 3 * np.pi)), bool(np.isclose(second_moment, 15 * np.pi / 4))
+    (True, True)
+    """
     return np.pi * (outer**2 - inner**2), 0.25 * np.pi * (outer**4 - inner**4)
 
 

@@ -236,7 +236,11 @@ def find_crossing(g: SpeedFunction, low, high) -> np.ndarray:
 
 
 def resonance_edges(criticals: np.ndarray) -> np.ndarray:
-    """Bounds (rad/s) of the resonance regions: 0, the geometric means of neighbouring criticals, inf."""
+    """Bounds (rad/s) of the resonance regions: 0, the geometric means of neighbouring criticals, inf.
+
+    >>> resonance_edges([100.0, 400.0]).tolist()
+    [0.0, 200.0, inf]
+    """
     criticals = np.asarray(criticals, dtype=float)
     return np.concatenate([[0.0], np.sqrt(criticals[:-1] * criticals[1:]), [np.inf]])
 

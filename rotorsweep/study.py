@@ -45,7 +45,11 @@ _MAX_STEM = 200  # characters; longer names end in a hash of the full name
 
 
 def column_name(name: str, unit: str | None) -> str:
-    """``name`` with its unit as a suffix: ``final_speed`` in rad/s is ``final_speed_rad_s``."""
+    """``name`` with its unit as a suffix, in characters a CSV header and a shell keep as they are.
+
+    >>> column_name("final_speed", "rad/s"), column_name("drive.torque", "N m"), column_name("index", "1")
+    ('final_speed_rad_s', 'drive.torque_N_m', 'index')
+    """
     if unit in (None, "", "1"):
         return name
     return f"{name}_{unit.replace('^', '').replace(' ', '_').replace('/', '_')}"
