@@ -1,7 +1,6 @@
 """Faults, interrupts and concurrency: dying workers, write errors, signals, orphans, concurrent writers, paths."""
 
 import contextlib
-import csv
 import json
 import os
 import resource
@@ -17,18 +16,16 @@ from pathlib import Path
 import h5py
 import pytest
 import tomli_w
-from typer.testing import CliRunner
+from rotors import PAPER_CASE as PAPER
+from rotors import read_csv, runner, tiny_rotor
 
 from rotorsweep import cli, executors, h5io
 from rotorsweep.errors import OutputError, OutputWriteError
 from rotorsweep.study import NOT_STARTED, STUDY_LOCK, study_directory
 
-from conftest import tiny_rotor
-
-runner = CliRunner()
-ROOT = Path(__file__).resolve().parents[1]
-PAPER = ROOT / "cases" / "paper_table2.toml"
 TIMEOUT = 60  # s, for any subprocess
+
+
 LONG = ("--set", "run.duration=60", "--set", "run.output_rate=200")  # the paper case for ~9 s: to be stopped
 
 
@@ -79,19 +76,11 @@ def outcome(path: Path) -> str:
         return f.attrs["outcome"]
 
 
-def read_csv(path: Path) -> list[dict[str, str]]:
-    with path.open(newline="", encoding="utf-8") as f:
-        return list(csv.DictReader(f))
-
-
 def one_error_line(stderr: str) -> str:
     assert "Traceback" not in stderr
     lines = stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("error: "), stderr
     return lines[0]
-
-
-# --- 1. a dying worker -------------------------------------------------------------------------
 
 
 def test_a_dying_worker_fails_only_its_task_and_is_replaced():
@@ -122,9 +111,6 @@ def test_a_killed_worker_becomes_a_failed_row_and_the_sweep_goes_on(tmp_path):
     rows = read_csv(out / "summary.csv")
     assert [r["outcome"] for r in rows] == ["failed", "passed", "passed"]
     assert rows[0]["message"] == "the worker process died while running this point (killed by SIGKILL)"
-
-
-# --- 2. write errors ---------------------------------------------------------------------------
 
 
 def limit_file_size(size: int):
@@ -170,9 +156,6 @@ def test_a_failed_write_removes_the_partial_file_and_is_never_closed(tmp_path, m
     assert h5io.unclosable_files()
     assert output.read_bytes() == b"previous result"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["x.h5"]
-
-
-# --- 3. interrupts -----------------------------------------------------------------------------
 
 
 def test_a_second_interrupt_does_not_destroy_the_interrupted_file(tmp_path):
@@ -245,9 +228,6 @@ def test_an_interrupted_sweep_marks_the_points_not_run_as_interrupted(tmp_path):
     assert not list(out.glob("*.part")) and not list(out.glob("*.lock"))
 
 
-# --- 4. orphans --------------------------------------------------------------------------------
-
-
 def test_workers_of_a_killed_sweep_exit_and_write_nothing(tmp_path):
     out = tmp_path / "out"
     durations = "run.duration=60,61"
@@ -261,9 +241,6 @@ def test_workers_of_a_killed_sweep_exit_and_write_nothing(tmp_path):
     assert sorted(p.name for p in out.glob("run*")) == [  # the orphans did not finish their points
         "run.duration=60.h5.lock", "run.duration=60.h5.part", "run.duration=61.h5.lock", "run.duration=61.h5.part"
     ]
-
-
-# --- 5. concurrent writers ---------------------------------------------------------------------
 
 
 def test_a_second_writer_of_one_file_exits_2_and_leaves_the_first_alone(tmp_path):
@@ -300,9 +277,6 @@ def test_lock_files_name_their_holder_and_go_away(tmp_path):
         with pytest.raises(OutputError, match=f"x.h5 is being written by pid {os.getpid()}"):
             h5io.check_output_file(tmp_path / "x.h5")
     assert not lock.exists()
-
-
-# --- 6. output paths ---------------------------------------------------------------------------
 
 
 def file_commands(case: Path, run_file: Path, output: Path) -> dict[str, list]:
@@ -375,9 +349,6 @@ def test_a_study_directory_that_is_a_file_is_refused(case_file, tmp_path, name):
     assert one_error_line(result.stderr) == f"error: -o {taken}: is a file; give a directory for the study"
 
 
-# --- 12. scheduler, warnings, long messages ----------------------------------------------------
-
-
 @contextlib.contextmanager
 def local_server(handler):
     """A TCP service on 127.0.0.1 in a thread; yields its port."""
@@ -439,9 +410,6 @@ def test_long_error_lines_are_shortened():
     assert result.exit_code == cli.EXIT_INVALID
     assert line.startswith("error: ") and line.endswith("characters in all)") and "(shortened;" in line
     assert len(line) < cli.MESSAGE_LIMIT + 100
-
-
-# --- 13, 14, 16. --json errors, --quiet, help -------------------------------------------------
 
 
 def test_json_errors_are_json_on_stdout(case_file, tmp_path):

@@ -1,11 +1,5 @@
-"""Gravity (``model.gravity``): the weight, the static equilibrium and the linearisation about it.
-
-Truths: the closed-form sag of a uniform beam on two end springs, with and without a central
-point load; the consistent load of Hermite elements (``M0`` on a rigid translation); Lagrange's
-equations by finite differences of ``energies`` (the weight is a potential); the numpy twin of
-the compiled kernel; superposition at order 2 (the vibration about the sag is the run without
-gravity); the energy ledger.  docs/verification.md, sect. 15, lists the measured numbers.
-"""
+"""Gravity (``model.gravity``): the weight, the static equilibrium and the linearisation about it,
+and the key's checks."""
 
 from __future__ import annotations
 
@@ -15,6 +9,8 @@ import math
 import h5py
 import numpy as np
 import pytest
+from checks import RNG_SEED, isolate, lagrange_by_finite_differences, random_rotor_state
+from rotors import flexible_rotor, small_rotor
 
 from rotorsweep.case import case_from_dict
 from rotorsweep.drive import ConstantTorque, PrescribedSpeed, SpinLoad
@@ -23,17 +19,18 @@ from rotorsweep.errors import CaseError
 from rotorsweep.fem import DOFS_PER_NODE, PHI, U, V, dof
 from rotorsweep.modal import modal_analysis
 from rotorsweep.model import build_model
-from rotorsweep.reduction import modal_basis
 from rotorsweep.plan import choose_formulation
+from rotorsweep.reduction import modal_basis
 from rotorsweep.runup import run_case
 from rotorsweep.statics import about_equilibrium, static_sag, stretching_tangent
 from rotorsweep.transient import HELD, RunupProblem, integrate
 
-from conftest import flexible_rotor
-from test_dynamics import RNG_SEED, isolate, lagrange_by_finite_differences, random_rotor_state, small_rotor
-
 G = 9.81
+
+
 RHO, E, LENGTH, RADIUS, K_BEARING = 2700.0, 70e9, 1.2, 0.025, 1e5
+
+
 AREA, INERTIA = math.pi * RADIUS**2, math.pi * RADIUS**4 / 4.0
 
 

@@ -3,14 +3,14 @@
 Truths: the full finite-element frequency response ``Z(W)^-1 F`` (an independent linear solve
 of every DOF), the static residual flexibility written from the dropped modes' eigenpairs
 ``sum_dropped phi phi' F / w^2``, and the bearing force ``-(K_b + i W C_b) X_b`` of the
-harmonic orbit.
-"""
+harmonic orbit."""
 
 from __future__ import annotations
 
 import h5py
 import numpy as np
 import pytest
+from rotors import PAPER_CASE
 
 from rotorsweep.case import case_from_dict, load_case
 from rotorsweep.harmonic import (
@@ -22,10 +22,8 @@ from rotorsweep.harmonic import (
     unit_response,
 )
 from rotorsweep.model import build_model
-from rotorsweep.reduction import complete_basis, completeness_error, undamped_modes
 from rotorsweep.plan import choose_formulation
-
-from conftest import PAPER_CASE
+from rotorsweep.reduction import complete_basis, completeness_error, undamped_modes
 
 PAPER_SPEEDS = np.linspace(20.0, 1500.0, 149)  # not on the residual table's speeds
 

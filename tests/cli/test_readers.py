@@ -1,5 +1,5 @@
 """Every reader (show, waterfall, each plot kind) answers a bad file with one `error:` line and exit 2;
-user text (titles) is shown as written; the verdict table fits in 80 columns."""
+user text (titles) is shown as written; the verdict table fits in 80 columns; open_run."""
 
 import shutil
 import subprocess
@@ -11,7 +11,6 @@ import h5py
 import numpy as np
 import pytest
 from rich.console import Console
-from typer.testing import CliRunner
 
 from rotorsweep import cli
 from rotorsweep.case import case_to_toml, load_case
@@ -27,17 +26,22 @@ from rotorsweep.verdict import Verdict
 from rotorsweep.waterfall import waterfall_file
 
 pytest.importorskip("matplotlib")
+from rotors import PAPER_CASE as PAPER
+from rotors import runner
 
-ROOT = Path(__file__).resolve().parents[1]
-PAPER = ROOT / "cases" / "paper_table2.toml"
 SHORT = ["run.duration=0.2", "run.output_rate=500"]
+
+
 PLOT_KINDS = ("time", "spin", "orbit", "waterfall", "campbell", "modes", "boundary", "torque", "bode", "polar")
+
+
 READERS = [("show",), ("waterfall",)] + [("plot", kind) for kind in PLOT_KINDS]
+
+
 SERIES = (
     "time", "spin/angle", "spin/speed", "response/u", "response/v", "response/phi", "response/theta",
     *(f"energy/{name}" for name in ("kinetic", "potential", "drive_work", "load_work", "dissipated")),
 )
-runner = CliRunner()
 
 
 @pytest.fixture(scope="session")
@@ -67,9 +71,6 @@ def assert_one_error_line(result, path: Path, *fragments: str) -> None:
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("error: ") and path.name in lines[0], result.stderr
     assert all(fragment in lines[0] for fragment in fragments), lines[0]
-
-
-# --- bad files ---------------------------------------------------------------------------------
 
 
 def _missing(path: Path, good: dict) -> None:
@@ -305,8 +306,6 @@ def test_boundary_plot_of_a_study_without_any_threshold_is_one_line(tmp_path):
     assert invoke(("plot", "boundary"), path, tmp_path).exit_code == 0
 
 
-# --- user text ---------------------------------------------------------------------------------
-
 MARKUP = r"Rig [/] 3 [red]g[/red] $\undefined$ [bold]"
 
 
@@ -352,9 +351,6 @@ def test_a_long_unbroken_title_is_shortened(good, tmp_path):
     assert shorten("a\nb   c") == "a b c"
 
 
-# --- the verdict table in 80 columns -----------------------------------------------------------
-
-
 def verdict(count: int = 3) -> Verdict:
     """A verdict with wide values: 4-digit speeds, a capture and a criticial not passed."""
     rows = np.arange(count)
@@ -390,9 +386,6 @@ def test_one_more_column_still_fits_80_columns(monkeypatch):
     monkeypatch.setattr("rotorsweep.report.VERDICT_COLUMNS", (*VERDICT_COLUMNS, extra))
     text = rendered(verdict_table(verdict(4)))
     assert "…" not in text and "12345.6" in text and "(%)" in text
-
-
-# --- xarray ------------------------------------------------------------------------------------
 
 
 @pytest.fixture(scope="session")

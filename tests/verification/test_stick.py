@@ -1,9 +1,4 @@
-"""The Coulomb load torque holds the spin at rest (stick) and lets it go (release), exactly.
-
-Truths: the rigid rotor under constant torques (``J w' = T - T_L``: a run-down stops at
-``J w0 / T_L``), a drive torque rising as ``a t`` from rest (held until ``t* = T_L / a``, then
-``w = a (t - t*)^2 / (2 J)``), and the energy ledger.
-"""
+"""The Coulomb load torque holds the spin at rest (stick) and lets it go (release), exactly."""
 
 from __future__ import annotations
 
@@ -11,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import pytest
+from rotors import PAPER_CASE, read_result
 
 from rotorsweep.case import case_from_dict, load_case
 from rotorsweep.drive import SpinLoad
@@ -19,8 +15,6 @@ from rotorsweep.model import build_model
 from rotorsweep.reduction import modal_basis
 from rotorsweep.runup import run_case
 from rotorsweep.transient import HELD, RunupProblem, integrate
-
-from conftest import PAPER_CASE, read_result
 
 
 def test_a_drive_below_the_coulomb_load_never_starts(tmp_path):

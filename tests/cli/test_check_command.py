@@ -9,19 +9,12 @@ from typing import Any
 
 import pytest
 import tomli_w
-from typer.testing import CliRunner
+from rotors import PAPER_CASE as PAPER
+from rotors import ROOT, paper_dict, runner
 
 from rotorsweep import __version__, cli
 from rotorsweep.case import case_from_dict, load_case
 from rotorsweep.errors import CaseError, SolverError
-
-ROOT = Path(__file__).resolve().parents[1]
-PAPER = ROOT / "cases" / "paper_table2.toml"
-runner = CliRunner()
-
-
-def paper_dict() -> dict[str, Any]:
-    return tomllib.loads(PAPER.read_text(encoding="utf-8"))
 
 
 def write(tmp_path: Path, data: dict[str, Any]) -> Path:
@@ -217,8 +210,6 @@ def test_installed_console_script_checks_the_paper_case():
     assert run.returncode == 0, run.stderr
     assert tomllib.loads(run.stdout)["bearing"][1]["kxx"] == 2e5
 
-
-# --- the core names parameters, the CLI spells them as options ---------------------------------
 
 PACKAGE = ROOT / "rotorsweep"
 

@@ -9,7 +9,8 @@ from pathlib import Path
 import h5py
 import numpy as np
 import pytest
-from typer.testing import CliRunner
+from rotors import PAPER_CASE as PAPER
+from rotors import runner
 
 from rotorsweep import cli
 from rotorsweep.case import case_to_toml, load_case
@@ -22,11 +23,12 @@ from rotorsweep.readers import read_boundary, read_spin
 from rotorsweep.runup import run_case
 from rotorsweep.waterfall import read_history, waterfall_file, waterfall_from_run
 
-ROOT = Path(__file__).resolve().parents[1]
-PAPER = ROOT / "cases" / "paper_table2.toml"
 TITLE = "Aluminium shaft on soft bearings (paper, Table 2)"
+
+
 SHORT = ["run.duration=0.5", "run.output_rate=500"]
-runner = CliRunner()
+
+
 needs_matplotlib = pytest.mark.skipif(importlib.util.find_spec("matplotlib") is None, reason="needs the plot extra")
 
 
@@ -41,13 +43,6 @@ def files(tmp_path_factory) -> dict[str, Path]:
     write_modes(paths["modes"], case, modal_analysis(build_model(case), case.modes.max_speed, 21, case.modes.count))
     waterfall_file(paths["run"], paths["wf"], node=2, bands=10)
     return paths
-
-
-@pytest.fixture(autouse=True)
-def close_figures():
-    yield
-    if "matplotlib.pyplot" in sys.modules:
-        sys.modules["matplotlib.pyplot"].close("all")
 
 
 def read(path: Path, *names: str) -> list[np.ndarray]:
@@ -97,54 +92,11 @@ def region_bounds(region, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return low, high
 
 
-# --- pure helpers (no matplotlib needed) ------------------------------------------------------
-
-
-def test_local_maxima_are_the_peaks_of_the_signal():
-    from rotorsweep.plots import local_maxima
-
-    t = np.linspace(0.0, 1.0, 1001)
-    y = (1 + t) * np.sin(2 * np.pi * 5 * t)
-    peaks = local_maxima(y)
-    np.testing.assert_allclose(t[peaks], 0.05 + 0.2 * np.arange(5), atol=2e-3)
-    assert local_maxima(np.array([0.0, 1.0, 1.0, 0.0, 2.0, 0.0])).tolist() == [1, 4]
-
-
-def test_case_labels_name_only_the_keys_that_differ():
-    from rotorsweep.plots import case_labels, flatten
-
-    assert flatten({"a": {"b": 1}, "u": [{"m": 2.0}, {"m": 3.0}]}) == {"a.b": 1, "u.0.m": 2.0, "u.1.m": 3.0}
-    cases = ['t = "x"\n[d]\ntorque = 0.1\nkind = "torque"\n', 't = "x"\n[d]\ntorque = 0.2\nkind = "torque"\n']
-    assert case_labels(cases, ["a.h5", "b.h5"]) == ["d.torque = 0.1", "d.torque = 0.2"]
-    assert case_labels([cases[0], cases[0]], ["a.h5", "b.h5"]) == ["a.h5", "b.h5"]
-
-
-def test_centreline_of_a_circular_forward_mode_is_its_real_shape():
-    from rotorsweep.plots import centreline
-
-    deflection = np.array([0.5, 1.0, -0.3])
-    shape = np.zeros(12, dtype=complex)
-    shape[0::4], shape[1::4] = -1j * deflection, deflection  # peak on v: the orbit is seen along y
-    np.testing.assert_allclose(centreline(shape), deflection, atol=1e-15)
-
-
-def test_parse_window_errors_name_the_parameter():
-    from rotorsweep.plots import parse_window
-
-    assert [parse_window(text) for text in ("1.5:2", ":2", "3:")] == [(1.5, 2.0), (None, 2.0), (3.0, None)]
-    for bad in ("2", "a:b", "2:1"):
-        with pytest.raises(CaseError, match="^window "):
-            parse_window(bad)
-
-
 def test_missing_matplotlib_is_a_clear_error(files, monkeypatch):
     monkeypatch.setitem(sys.modules, "matplotlib", None)
     result = runner.invoke(cli.app, ["plot", str(files["run"]), "--kind", "time", "-o", "x.png"])
     assert result.exit_code == cli.EXIT_INVALID
     assert "pip install 'rotorsweep[plot]'" in result.stderr
-
-
-# --- figures ----------------------------------------------------------------------------------
 
 
 @needs_matplotlib
@@ -329,9 +281,6 @@ def test_overlaid_runs_are_labelled_by_the_differing_key(files):
                                heavy_u)
 
 
-# --- command line -----------------------------------------------------------------------------
-
-
 @needs_matplotlib
 @pytest.mark.parametrize("suffix, magic", [(".png", b"\x89PNG"), (".pdf", b"%PDF"), (".svg", b"<?xml")])
 def test_cli_writes_each_format(files, tmp_path, suffix, magic):
@@ -383,9 +332,6 @@ def test_cli_rejects_bad_input_with_exit_2(files, tmp_path, kind, which, extra, 
 def test_cli_shows_one_modes_file_at_a_time(files):
     result = runner.invoke(cli.app, ["plot", str(files["modes"]), str(files["modes"]), "--kind", "modes"])
     assert result.exit_code == cli.EXIT_INVALID and "--kind modes shows one file, got 2" in result.stderr
-
-
-# --- result objects in, the caller's axes drawn into -------------------------------------------
 
 
 @needs_matplotlib

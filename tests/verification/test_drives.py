@@ -1,8 +1,7 @@
 """Drives and loads verified: rigid-rotor run-ups against closed forms, the ledger, the controller.
 
 The rotor is the Jeffcott rotor with a negligible unbalance (1 mg at 10 mm), so the spin obeys
-``J w' = T(t, w) - T_L(w)`` with ``J`` the spin inertia; each closed form is written here.
-"""
+``J w' = T(t, w) - T_L(w)`` with ``J`` the spin inertia; each closed form is written here."""
 
 from __future__ import annotations
 
@@ -11,12 +10,11 @@ import math
 import h5py
 import numpy as np
 import pytest
+from rotors import read_result
 
 from rotorsweep.case import case_from_dict
 from rotorsweep.model import build_model
 from rotorsweep.runup import run_case
-
-from conftest import read_result
 
 
 def rigid_run(jeffcott, tmp_path, drive: dict, duration: float = 2.0, name: str = "run.h5", **run):
@@ -234,23 +232,3 @@ def test_controlled_drive_is_captured_when_its_limit_is_below_the_resonance_dema
         assert limited[-1] and abs(res.speed[-1] / rotor.omega - 1) < 0.15
     else:
         assert not limited.any() and lag < peak / (j * 20.0)
-
-
-@pytest.mark.parametrize("drive", [
-    {"kind": "torque", "torque": 0.3},
-    {"kind": "torque", "torque": 0.3, "ramp_time": 0.2},
-    {"kind": "speed", "acceleration": 100.0},
-    {"kind": "motor", "stall_torque": 0.3, "no_load_speed": 400.0},
-    {"kind": "induction", "synchronous_speed": 400.0, "breakdown_torque": 0.3, "breakdown_slip": 0.3},
-    {"kind": "curve", "speeds": [0.0, 200.0, 400.0], "torques": [0.3, 0.25, 0.0]},
-    {"kind": "controlled", "acceleration": 400.0, "target_speed": 300.0, "torque_limit": 0.5},
-], ids=lambda d: d["kind"] + ("-ramp" if "ramp_time" in d else ""))
-def test_every_drive_kind_meets_the_protocol_its_flags_name(jeffcott, drive):
-    """``prescribed`` and ``states`` pick the protocol the run calls; the law has what that protocol declares."""
-    from rotorsweep.drive import ControlledLaw, DriveLaw, PrescribedLaw, TorqueLaw, drive_from_case
-
-    law = drive_from_case(case_from_dict(jeffcott().case(drive)), 0.01)
-    assert isinstance(law, DriveLaw)
-    expected = PrescribedLaw if law.prescribed else ControlledLaw if law.states else TorqueLaw
-    assert isinstance(law, expected)
-    assert all(isinstance(b, float) and b > 0 for b in law.breaks)

@@ -1,7 +1,7 @@
-"""The axial condition of the von Karman stretching (``model.axial``): closed forms, Lagrange, kernel, ledger.
+"""The axial condition of the von Karman stretching (``model.axial``): closed forms, Lagrange, kernel, ledger,
+and the key's checks.
 
-docs/verification.md, sect. 14 lists what each test checks, its truth, tolerance and measured numbers.
-"""
+docs/verification.md, sect. 14 lists what each test checks, its truth, tolerance and measured numbers."""
 
 from __future__ import annotations
 
@@ -10,17 +10,16 @@ import math
 
 import numpy as np
 import pytest
-from scipy.optimize import least_squares
-from test_dynamics import (
+from checks import (
     RNG_SEED,
     conservation_drift,
-    free_rotor,
     isolate,
     lagrange_by_finite_differences,
     lagrange_error,
     random_rotor_state,
-    small_rotor,
 )
+from rotors import free_rotor, small_rotor
+from scipy.optimize import least_squares
 
 from rotorsweep.case import case_from_dict
 from rotorsweep.drive import ConstantTorque, PrescribedSpeed, SpinLoad
@@ -33,7 +32,11 @@ from rotorsweep.response import whirl_balance
 from rotorsweep.transient import HELD, RunupProblem
 
 DENSITY, MODULUS = 2700.0, 70e9
+
+
 CONDITIONS = ("local", "immovable", "free")
+
+
 PINNED = 1e13  # N/m: bearings this stiff pin the shaft (their compliance shifts omega0^2 by < 1e-5)
 
 
@@ -74,6 +77,8 @@ def integral_cos4(k: float, s0: float, s1: float) -> float:
 
 
 STEPPED = [(0.2, 0.02), (0.5, 0.025), (0.3, 0.03), (0.2, 0.02)]  # (length m, radius m): overhang, span, overhang
+
+
 SPAN = (0.2, 1.0)  # bearings at the span's ends (m)
 
 
@@ -132,9 +137,6 @@ def test_local_stretching_of_a_circular_whirl_is_three_halves_of_the_immovable()
     print("measured: local / immovable stretching " + ", ".join(f"{r:.8f}" for r in ratios))
     assert abs(ratios[-1] - 1.5) < 1e-6
     assert abs(ratios[0] - 1.5) > abs(ratios[1] - 1.5) > abs(ratios[2] - 1.5)
-
-
-# --- the steady whirl backbone by the nonlinear harmonic balance of response.py ------------------------
 
 
 def whirl_speed(dyn, amplitude: float, node: int, guess: np.ndarray, omega0: float) -> tuple[float, np.ndarray]:
@@ -201,9 +203,6 @@ def _v_plane(x: np.ndarray) -> np.ndarray:
     y = np.zeros_like(x)
     y[V::4], y[PHI::4] = x[U::4], -x[THETA::4]
     return y
-
-
-# --- Lagrange's equations, the compiled kernel, conservation, for each condition --------------------------
 
 
 def rotor_with(axial: str, **options):
@@ -305,9 +304,6 @@ def test_energy_ledger_closes_under_each_axial_condition(simulate, flexible, axi
     assert error < 1e-4 * e["dissipated"][-1]
 
 
-# --- the case key ---------------------------------------------------------------------------------------
-
-
 def test_axial_condition_rejects_an_unknown_value_naming_the_key():
     case, _ = small_rotor(4)
     case["model"]["axial"] = "clamped"
@@ -322,4 +318,3 @@ def test_immovable_condition_needs_two_bearing_positions():
         build_model(case_from_dict(case))
     case["model"]["axial"] = "local"
     build_model(case_from_dict(case))
-
