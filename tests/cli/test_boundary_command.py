@@ -17,6 +17,9 @@ from rotorsweep.case import case_from_dict
 from rotorsweep.modal import critical_speeds
 from rotorsweep.model import build_model
 
+# --- a real boundary with a threshold known from physics ---------------------------------------
+
+
 BAND = 0.15  # the default verdict.band
 
 
@@ -41,6 +44,7 @@ def balanced_rotor() -> dict:
     }
 
 
+@pytest.mark.slow
 def test_boundary_finds_the_torque_threshold_of_a_balanced_rotor(tmp_path):
     data = balanced_rotor()
     case_file = tmp_path / "balanced.toml"
@@ -116,6 +120,7 @@ def test_boundary_validates_before_running(tmp_path):
     assert not out.exists()
 
 
+@pytest.mark.slow
 def test_the_quasi_static_threshold_starts_the_bisection_and_bounds_the_transient_one(tmp_path, jeffcott):
     """The Sommerfeld rotor (order 2): the quasi-static threshold is the peak resistive torque
     ``max c W A(W)^2`` of the closed form; each bisection starts 1 % below it, and the finite-duration

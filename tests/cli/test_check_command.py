@@ -211,6 +211,9 @@ def test_installed_console_script_checks_the_paper_case():
     assert tomllib.loads(run.stdout)["bearing"][1]["kxx"] == 2e5
 
 
+# --- the core names parameters, the CLI spells them as options ---------------------------------
+
+
 PACKAGE = ROOT / "rotorsweep"
 
 

@@ -83,6 +83,9 @@ def one_error_line(stderr: str) -> str:
     return lines[0]
 
 
+# --- 1. a dying worker -------------------------------------------------------------------------
+
+
 def test_a_dying_worker_fails_only_its_task_and_is_replaced():
     with executors.open_runner(jobs=2) as pool:
         pool.submit("before", os.getpid)
@@ -95,6 +98,7 @@ def test_a_dying_worker_fails_only_its_task_and_is_replaced():
     assert all(error is None and value > 0 for tag, (value, error) in results.items() if tag != "dies")
 
 
+@pytest.mark.slow
 def test_a_killed_worker_becomes_a_failed_row_and_the_sweep_goes_on(tmp_path):
     out = tmp_path / "out"
     durations = "run.duration=60,0.2,0.3"  # the first point is long enough to be killed
@@ -111,6 +115,9 @@ def test_a_killed_worker_becomes_a_failed_row_and_the_sweep_goes_on(tmp_path):
     rows = read_csv(out / "summary.csv")
     assert [r["outcome"] for r in rows] == ["failed", "passed", "passed"]
     assert rows[0]["message"] == "the worker process died while running this point (killed by SIGKILL)"
+
+
+# --- 2. write errors ---------------------------------------------------------------------------
 
 
 def limit_file_size(size: int):
@@ -131,6 +138,7 @@ def test_a_write_error_exits_4_with_one_line_and_keeps_the_previous_file(tmp_pat
     assert sorted(p.name for p in tmp_path.iterdir()) == ["x.h5"]
 
 
+@pytest.mark.slow
 def test_a_write_error_in_a_worker_fails_its_point_only(tmp_path):
     out = tmp_path / "out"
     durations = "run.duration=2,0.1"  # files of 2.5 MB and 0.86 MB (whole chunks)
@@ -158,6 +166,10 @@ def test_a_failed_write_removes_the_partial_file_and_is_never_closed(tmp_path, m
     assert sorted(p.name for p in tmp_path.iterdir()) == ["x.h5"]
 
 
+# --- 3. interrupts -----------------------------------------------------------------------------
+
+
+@pytest.mark.slow
 def test_a_second_interrupt_does_not_destroy_the_interrupted_file(tmp_path):
     output = tmp_path / "x.h5"
     run = subprocess.Popen(command("run", PAPER, *LONG, "-o", output, "--json"), stdout=subprocess.PIPE,
@@ -209,6 +221,7 @@ def test_an_interrupt_before_the_integration_leaves_the_previous_file(case_file,
     assert output.read_bytes() == b"previous result"
 
 
+@pytest.mark.slow
 def test_an_interrupted_sweep_marks_the_points_not_run_as_interrupted(tmp_path):
     out = tmp_path / "out"
     durations = "run.duration=60,0.2,0.3"
@@ -228,6 +241,10 @@ def test_an_interrupted_sweep_marks_the_points_not_run_as_interrupted(tmp_path):
     assert not list(out.glob("*.part")) and not list(out.glob("*.lock"))
 
 
+# --- 4. orphans --------------------------------------------------------------------------------
+
+
+@pytest.mark.slow
 def test_workers_of_a_killed_sweep_exit_and_write_nothing(tmp_path):
     out = tmp_path / "out"
     durations = "run.duration=60,61"
@@ -243,6 +260,10 @@ def test_workers_of_a_killed_sweep_exit_and_write_nothing(tmp_path):
     ]
 
 
+# --- 5. concurrent writers ---------------------------------------------------------------------
+
+
+@pytest.mark.slow
 def test_a_second_writer_of_one_file_exits_2_and_leaves_the_first_alone(tmp_path):
     output = tmp_path / "x.h5"
     first = subprocess.Popen(command("run", PAPER, *LONG, "-o", output, "--quiet"), stderr=subprocess.PIPE, text=True)
@@ -277,6 +298,9 @@ def test_lock_files_name_their_holder_and_go_away(tmp_path):
         with pytest.raises(OutputError, match=f"x.h5 is being written by pid {os.getpid()}"):
             h5io.check_output_file(tmp_path / "x.h5")
     assert not lock.exists()
+
+
+# --- 6. output paths ---------------------------------------------------------------------------
 
 
 def file_commands(case: Path, run_file: Path, output: Path) -> dict[str, list]:
@@ -349,6 +373,9 @@ def test_a_study_directory_that_is_a_file_is_refused(case_file, tmp_path, name):
     assert one_error_line(result.stderr) == f"error: -o {taken}: is a file; give a directory for the study"
 
 
+# --- 12. scheduler, warnings, long messages ----------------------------------------------------
+
+
 @contextlib.contextmanager
 def local_server(handler):
     """A TCP service on 127.0.0.1 in a thread; yields its port."""
@@ -412,6 +439,9 @@ def test_long_error_lines_are_shortened():
     assert len(line) < cli.MESSAGE_LIMIT + 100
 
 
+# --- 13, 14, 16. --json errors, --quiet, help -------------------------------------------------
+
+
 def test_json_errors_are_json_on_stdout(case_file, tmp_path):
     result = invoke("run", case_file, "-o", tmp_path, "--json")
     assert result.exit_code == cli.EXIT_INVALID
@@ -433,6 +463,7 @@ def test_an_internal_error_under_json_is_json_too(case_file, monkeypatch):
     assert json.loads(result.stdout) == {"error": "internal error: ZeroDivisionError: a bug", "exit_code": 1}
 
 
+@pytest.mark.slow
 def test_quiet_sweep_prints_nothing(case_file, tmp_path):
     result = invoke("sweep", case_file, "--vary", "unbalance.0.mass=1e-3", "-o", tmp_path / "out", "-j", "1", "-q")
     assert result.exit_code == 0, result.stderr

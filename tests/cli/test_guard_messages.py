@@ -45,6 +45,9 @@ def test_free_memory_obeys_an_address_space_limit():
     assert 0 < free < 4e9
 
 
+# --- integration effort ------------------------------------------------------------------------
+
+
 def test_the_step_estimate_is_near_the_steps_taken(tmp_path):
     """DOP853 takes 12 right-hand-side calls per step; the estimate is within a factor 1.5 of the steps."""
     out = tmp_path / "r.h5"
@@ -55,6 +58,7 @@ def test_the_step_estimate_is_near_the_steps_taken(tmp_path):
     assert steps / 1.5 < estimate < steps * 1.5, (estimate, steps)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "overrides, fragment",
     [
@@ -78,6 +82,9 @@ def test_force_skips_the_size_and_effort_guards(tmp_path, monkeypatch):
     assert invoke("run", PAPER, *short, "--force").exit_code == 0
 
 
+# --- plausibility ------------------------------------------------------------------------------
+
+
 @pytest.mark.parametrize(
     "override, fragment",
     [
@@ -98,6 +105,9 @@ def test_an_unbalance_heavier_than_a_tenth_of_the_rotor_is_refused(tmp_path):
     result = invoke("run", PAPER, "--set", "shaft.length=1e-3", "--set", "bearing.1.node=2", "-o", tmp_path / "x.h5")
     assert_one_error_line(result, 2, "unbalance.0.mass = 0.003 kg is", "x the rotor's mass")
     assert guards.unbalance_problem(paper("unbalance.0.mass=0.6")) is None
+
+
+# --- case files --------------------------------------------------------------------------------
 
 
 @pytest.mark.parametrize("nesting", ["[" * 5000 + "]" * 5000, "{a = " * 5000 + "1" + "}" * 5000])

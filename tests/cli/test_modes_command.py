@@ -17,6 +17,8 @@ from rotorsweep.case import case_from_dict, case_to_dict, load_case
 from rotorsweep.model import build_model
 from rotorsweep.modes_io import read_modes, write_modes
 
+# --- file and command ------------------------------------------------------------------------
+
 
 @pytest.fixture(scope="module")
 def paper_result():

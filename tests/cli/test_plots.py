@@ -99,6 +99,9 @@ def test_missing_matplotlib_is_a_clear_error(files, monkeypatch):
     assert "pip install 'rotorsweep[plot]'" in result.stderr
 
 
+# --- figures ----------------------------------------------------------------------------------
+
+
 @needs_matplotlib
 def test_time_plot_draws_the_node_dof_in_mm(files):
     from rotorsweep.plots import plot_time
@@ -281,6 +284,9 @@ def test_overlaid_runs_are_labelled_by_the_differing_key(files):
                                heavy_u)
 
 
+# --- command line -----------------------------------------------------------------------------
+
+
 @needs_matplotlib
 @pytest.mark.parametrize("suffix, magic", [(".png", b"\x89PNG"), (".pdf", b"%PDF"), (".svg", b"<?xml")])
 def test_cli_writes_each_format(files, tmp_path, suffix, magic):
@@ -332,6 +338,9 @@ def test_cli_rejects_bad_input_with_exit_2(files, tmp_path, kind, which, extra, 
 def test_cli_shows_one_modes_file_at_a_time(files):
     result = runner.invoke(cli.app, ["plot", str(files["modes"]), str(files["modes"]), "--kind", "modes"])
     assert result.exit_code == cli.EXIT_INVALID and "--kind modes shows one file, got 2" in result.stderr
+
+
+# --- result objects in, the caller's axes drawn into -------------------------------------------
 
 
 @needs_matplotlib

@@ -73,6 +73,9 @@ def assert_one_error_line(result, path: Path, *fragments: str) -> None:
     assert all(fragment in lines[0] for fragment in fragments), lines[0]
 
 
+# --- bad files ---------------------------------------------------------------------------------
+
+
 def _missing(path: Path, good: dict) -> None:
     pass
 
@@ -306,6 +309,9 @@ def test_boundary_plot_of_a_study_without_any_threshold_is_one_line(tmp_path):
     assert invoke(("plot", "boundary"), path, tmp_path).exit_code == 0
 
 
+# --- user text ---------------------------------------------------------------------------------
+
+
 MARKUP = r"Rig [/] 3 [red]g[/red] $\undefined$ [bold]"
 
 
@@ -349,6 +355,9 @@ def test_a_long_unbroken_title_is_shortened(good, tmp_path):
     assert result.exit_code == 0
     assert len(result.stdout) < 2000 and "x" * (TITLE_LIMIT - 1) + "…" in result.stdout.replace("\n", "")
     assert shorten("a\nb   c") == "a b c"
+
+
+# --- the verdict table in 80 columns -----------------------------------------------------------
 
 
 def verdict(count: int = 3) -> Verdict:

@@ -14,6 +14,8 @@ from rotorsweep.response_io import (
     write_response,
 )
 
+# --- files and command line ----------------------------------------------------------------------
+
 
 def test_file_round_trip_units_and_netcdf_dimensions(tmp_path, jeffcott):
     xr = pytest.importorskip("xarray")
@@ -87,6 +89,9 @@ def test_cli_bad_input_is_one_error_line_and_exit_2(tmp_path, overrides, fragmen
     assert result.stderr.startswith("error: ") and fragment in result.stderr
     assert len(result.stderr.strip().splitlines()) == 1
     assert not (tmp_path / "r.h5").exists()
+
+
+# --- plots -----------------------------------------------------------------------------------------
 
 
 def test_bode_and_polar_plots_draw_the_file(tmp_path, jeffcott):

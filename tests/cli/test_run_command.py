@@ -24,6 +24,8 @@ from rotorsweep.model import build_model
 from rotorsweep.runup import run_case
 from rotorsweep.transient import RunupProblem
 
+# --- 8. result files and the CLI -----------------------------------------------------------------
+
 
 def small_case(jeffcott_class, duration=2.0):
     rotor = jeffcott_class(zeta=0.05, unbalance_mass=0.01, eccentricity=0.01)
@@ -125,6 +127,10 @@ def test_cli_bad_input_exits_2_without_file_or_traceback(tmp_path, jeffcott):
     assert not out.exists() and not out.with_name(out.name + ".part").exists()
 
 
+# --- 9. interrupt and solver failure -------------------------------------------------------------
+
+
+@pytest.mark.slow
 def test_sigint_leaves_a_complete_interrupted_file(tmp_path, jeffcott):
     """SIGINT to a running `rotorsweep run` (60 s paper case): exit 130, a readable file, outcome interrupted."""
     # warm numba's on-disk cache, so that the subprocess integrates (not compiles) when the signal comes

@@ -64,6 +64,9 @@ def test_missing_dask_names_the_extra(monkeypatch):
         pass
 
 
+# --- points and resume (in-process runs) ------------------------------------------------------
+
+
 def test_a_point_that_raises_becomes_a_failed_row(monkeypatch, tmp_path):
     def broken(case, output):
         raise RuntimeError("disk full")
@@ -90,6 +93,9 @@ def test_only_a_completed_run_of_the_same_case_is_reused(tmp_path):
     assert study.completed_row(path, case) is None
 
 
+# --- sweeps through the executors --------------------------------------------------------------
+
+
 GRID = ["--vary", "unbalance.0.mass=1e-3,6e-3", "--vary", "drive.acceleration=1500,3000"]
 
 
@@ -98,6 +104,7 @@ def comparable(rows: list[dict[str, str]]) -> list[dict[str, str]]:
     return [{k: v for k, v in row.items() if k != "wall_time_s"} for row in rows]
 
 
+@pytest.mark.slow
 def test_local_pool_and_dask_cluster_give_identical_summaries(case_file, tmp_path):
     distributed = pytest.importorskip("distributed")
     local = invoke("sweep", case_file, *GRID, "-o", tmp_path / "local", "--jobs", "2")
@@ -133,6 +140,7 @@ def test_local_pool_and_dask_cluster_give_identical_summaries(case_file, tmp_pat
     assert table["peak_1_m"].values.tolist() == [float(r["peak_1_m"]) for r in rows]
 
 
+@pytest.mark.slow
 def test_a_failing_point_is_recorded_and_the_study_goes_on(case_file, tmp_path):
     """Cross-coupled bearing stiffness of 1e9 N/m is a circulatory force far above what the bearing
     damping can balance: the whirl grows without bound within milliseconds and the solver fails."""
@@ -155,6 +163,7 @@ def sweep_process(case_file: Path, out: Path) -> list[str]:
     return [sys.executable, "-c", code, "sweep", str(case_file), "--vary", masses, "-o", str(out), "--jobs", "1"]
 
 
+@pytest.mark.slow
 def test_a_killed_sweep_reruns_only_its_unfinished_points(tmp_path):
     case_file = write_case(tmp_path / "tiny.toml", tiny_rotor(duration=0.4))
     out = tmp_path / "out"
@@ -177,6 +186,9 @@ def test_a_killed_sweep_reruns_only_its_unfinished_points(tmp_path):
     assert [r["outcome"] for r in rows] == ["passed"] * 4
     assert {r["file"] for r in rows} == {p.name for p in out.glob("unbalance*.h5")}
     assert not list(out.glob("*.part"))
+
+
+# --- the shared toolkit: typed rows and the one run loop ---------------------------------------
 
 
 def test_a_row_holds_every_passage_of_its_run_files_verdict(tmp_path):

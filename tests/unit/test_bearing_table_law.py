@@ -12,6 +12,8 @@ from rotorsweep.case import case_from_dict
 from rotorsweep.errors import CaseError
 from rotorsweep.model import build_model
 
+# --- the case ---------------------------------------------------------------------------------
+
 
 @pytest.mark.parametrize(
     ("bearing", "message"),

@@ -19,6 +19,8 @@ from rotorsweep.boundary import (
 from rotorsweep.errors import CaseError
 from rotorsweep.study import PassageFigures, Row
 
+# --- bisection on stub oracles -----------------------------------------------------------------
+
 
 class Oracle:
     """Passes at and above ``threshold``; counts its calls."""
@@ -104,6 +106,9 @@ def test_a_failed_run_stops_the_search():
     assert math.isnan(search.threshold)
 
 
+# --- xarray ------------------------------------------------------------------------------------
+
+
 def judged(*passages: tuple[int, int, bool]) -> Row:
     """A completed run's row that judged ``(critical, direction, passed)`` passages."""
     figures = {(k, d): PassageFigures(100.0 * k, passed, 1e-4, 10.0) for k, d, passed in passages}
@@ -118,6 +123,9 @@ def test_passing_means_the_numbered_critical_was_passed():
     assert not row.passed_at(4)
     tripped = judged((1, 1, True), (2, 1, False), (2, -1, True), (1, -1, True))
     assert tripped.passed_at(1) and not tripped.passed_at(2)  # going up decides
+
+
+# --- fits and parsing --------------------------------------------------------------------------
 
 
 def test_fits_recover_known_polynomials_and_skip_missing_thresholds():

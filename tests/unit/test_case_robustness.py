@@ -15,6 +15,9 @@ from rotorsweep.case import (
 )
 from rotorsweep.errors import CaseError, RotorsweepError
 
+# --- robustness: anything TOML can hold either loads or raises CaseError ---------------------
+
+
 toml_scalars = st.one_of(
     st.booleans(),
     st.integers(min_value=-(2**63), max_value=2**63 - 1),

@@ -24,6 +24,9 @@ def modes_excess(*overrides: str, ram: float = 16 * GB, disk: float = 100 * GB) 
     return guards.excess(guards.modes_needs(case, guards._nodes(case)), {"RAM": ram, "disk": disk}, WHERE)
 
 
+# --- size --------------------------------------------------------------------------------------
+
+
 def test_the_paper_case_fits_a_small_machine():
     assert run_excess(ram=1 * GB, disk=1 * GB) is None
     assert modes_excess(ram=1 * GB, disk=1 * GB) is None

@@ -5,6 +5,8 @@ import pytest
 
 from rotorsweep.errors import CaseError
 
+# --- pure helpers (no matplotlib needed) ------------------------------------------------------
+
 
 def test_local_maxima_are_the_peaks_of_the_signal():
     from rotorsweep.plots import local_maxima

@@ -10,6 +10,8 @@ from rotorsweep.case import case_from_dict
 from rotorsweep.errors import CaseError
 from rotorsweep.runup import run_case
 
+# --- study definition (no runs) ---------------------------------------------------------------
+
 
 def test_vary_values_split_outside_toml_strings_arrays_and_tables():
     variation = study.parse_vary('k = 1, 2.5e-3 ,"a,b",[1, 2],{x = 1, y = [2, 3]},\'c,"d\'')

@@ -139,6 +139,9 @@ def test_local_stretching_of_a_circular_whirl_is_three_halves_of_the_immovable()
     assert abs(ratios[0] - 1.5) > abs(ratios[1] - 1.5) > abs(ratios[2] - 1.5)
 
 
+# --- the steady whirl backbone by the nonlinear harmonic balance of response.py ------------------------
+
+
 def whirl_speed(dyn, amplitude: float, node: int, guess: np.ndarray, omega0: float) -> tuple[float, np.ndarray]:
     """Speed (rad/s) of the free (unforced, undamped) synchronous whirl whose orbit at ``node`` has radius
     ``amplitude`` (m): ``whirl_balance`` = 0 with ``u = a cos psi`` there (phase and size fixed)."""
@@ -203,6 +206,9 @@ def _v_plane(x: np.ndarray) -> np.ndarray:
     y = np.zeros_like(x)
     y[V::4], y[PHI::4] = x[U::4], -x[THETA::4]
     return y
+
+
+# --- Lagrange's equations, the compiled kernel, conservation, for each condition --------------------------
 
 
 def rotor_with(axial: str, **options):
@@ -302,6 +308,9 @@ def test_energy_ledger_closes_under_each_axial_condition(simulate, flexible, axi
           f"error/dissipated {error / e['dissipated'][-1]:.1e}")
     assert error < 1e-6 * np.max(np.abs(e["drive_work"]))
     assert error < 1e-4 * e["dissipated"][-1]
+
+
+# --- the case key ---------------------------------------------------------------------------------------
 
 
 def test_axial_condition_rejects_an_unknown_value_naming_the_key():

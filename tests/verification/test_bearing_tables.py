@@ -47,6 +47,9 @@ def constant_table(case: dict) -> dict:
     return case
 
 
+# --- modes, response: the coefficients at each speed -----------------------------------------
+
+
 def test_constant_table_equals_constant_bearings():
     """A table of equal values is the constant bearing exactly: modes, response, run-up kernel."""
     plain, table = (build_model(case_from_dict(c)) for c in (flexible_rotor(kxy=2e4), constant_table(flexible_rotor(kxy=2e4))))
@@ -117,6 +120,9 @@ def test_jeffcott_critical_is_the_crossing_of_the_stiffness_law(jeffcott):
     assert np.min(np.abs(campbell.frequency[1] - found[0])) < 1e-6 * found[0]
 
 
+# --- the run: numpy twin, energy ledger, basis ------------------------------------------------
+
+
 def table_rotor(order=4, **run):
     """``flexible_rotor`` on the ``TABLE`` bearings, run up from 60 to 460 rad/s in 0.4 s: through all table speeds."""
     return tabled(flexible_rotor(order=order, drive={"kind": "torque", "acceleration": 1000.0, "initial_speed": 60.0},
@@ -181,6 +187,7 @@ def test_energy_ledger_closes_through_the_table():
     assert parametric_work > 1e3 * drift  # without that term the ledger would be off by this much
 
 
+@pytest.mark.slow
 def test_modal_run_converges_to_the_full_run(tmp_path, monkeypatch):
     """Modes at rest + those of the other bearing states: bearing loads and every node's response against the full FE run;
     the same number of modes at rest without the other bearing states' modes is about 80 times worse."""

@@ -205,6 +205,7 @@ def test_controlled_drive_tracks_its_ramp_and_holds_the_target(jeffcott, tmp_pat
     np.testing.assert_allclose(torque[res.t < 1.49], 20.0 * j, rtol=1e-6)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("limit_fraction, outcome", [(0.5, "captured"), (3.0, "passed")])
 def test_controlled_drive_is_captured_when_its_limit_is_below_the_resonance_demand(
     simulate, jeffcott, limit_fraction, outcome

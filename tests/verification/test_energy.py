@@ -16,7 +16,10 @@ from rotorsweep.dynamics import reduce
 from rotorsweep.model import build_model
 from rotorsweep.reduction import modal_basis
 
+# --- energy conservation and the energy ledger in time ------------------------------------------
 
+
+@pytest.mark.slow
 @pytest.mark.parametrize("order", [2, 4])
 @pytest.mark.parametrize(
     "method, elements, run",

@@ -28,6 +28,8 @@ from rotorsweep.kernels import unbalance_kinematics
 from rotorsweep.reduction import modal_basis
 from rotorsweep.transient import HELD, RunupProblem
 
+# --- the paper's rotations (eq 3) and the unbalance position (eqs 9-10), written out ----------
+
 
 def r_psi(a):
     c, s = np.cos(a), np.sin(a)
@@ -104,6 +106,9 @@ def test_unbalance_kinematics_reduce_to_the_rigid_spin_at_zero_tilt():
 
 
 
+# --- energies against the untruncated paper energies ------------------------------------------
+
+
 def exact_energies(case, model, x, xd, psi, psid):
     """Kinetic and potential energy of eqs 12-16 and 20 without truncation (one state).
 
@@ -172,6 +177,9 @@ def test_energies_are_the_paper_energies_truncated_at_the_model_order(order, pow
 
 
 
+
+
+# --- Lagrange's equations (eq 31) of those energies -------------------------------------------
 
 
 LAGRANGE_CASES = [(order, terms) for order in (2, 4) for terms in TERMS

@@ -48,6 +48,9 @@ def rayleigh_pinned(n: np.ndarray, length: float, outer: float, inner: float = 0
     return (-b + np.sqrt(b**2 - 4 * a * c)) / (2 * a)
 
 
+# --- natural frequencies at rest -------------------------------------------------------------
+
+
 def test_free_free_beam_matches_euler_bernoulli():
     """Zero-stiffness bearings: 4 rigid-body zeros, then (beta L)^2 sqrt(EI / rho A) / L^2 in pairs.
 
@@ -134,6 +137,9 @@ def test_isotropic_bearings_give_equal_pairs_and_anisotropic_ones_split_them():
     at_rest = modal.campbell(rotor(k=1e5, kyy=2e5), [0.0, 500.0], 4)
     assert np.all(at_rest.whirl[0] == 0)  # planar orbits: no whirl sense without spin
     assert np.all(at_rest.whirl[1] != 0)
+
+
+# --- whirl, Campbell diagram, critical speeds ------------------------------------------------
 
 
 def test_whirl_direction_is_the_orbit_sense():

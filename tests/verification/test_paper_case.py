@@ -11,6 +11,8 @@ from rotorsweep.case import load_case
 from rotorsweep.model import build_model
 from rotorsweep.runup import run_case
 
+# --- 10. the paper case on a short run -----------------------------------------------------------
+
 
 def test_paper_case_passes_the_first_two_critical_speeds_in_8_s(tmp_path):
     """cases/paper_table2.toml, run.duration = 8: 166 and 304 rad/s passed, each peak above its critical

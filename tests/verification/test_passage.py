@@ -8,6 +8,8 @@ from rotors import SOMMERFELD
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq, minimize_scalar
 
+# --- 4. accelerated passage of a Jeffcott rotor -----------------------------------------------
+
 
 def jeffcott_ode(rotor, initial_speed, acceleration, t):
     """``(M + m_u) z'' + c z' + k z = m_u eps (psi'^2 - i psi'') e^{i psi}``, ``z = u + i v``, from rest.
@@ -124,6 +126,9 @@ def test_speed_ramp_through_the_first_critical_matches_passage_theory(simulate, 
     (slow, slow_speed, slow_theory), (fast, fast_speed, fast_theory) = peaks[5.0], peaks[20.0]
     assert fast < slow and fast_speed > slow_speed
     assert fast / slow == pytest.approx(fast_theory / slow_theory, rel=0.02)
+
+
+# --- 5. Sommerfeld effect: capture below the peak resistive torque ------------------------------
 
 
 @pytest.mark.parametrize("fraction", [0.5, 0.8, 1.25, 2.0])

@@ -27,6 +27,9 @@ def closed_form_peak(f, rotor):
     return float(best.x), float(f(best.x))
 
 
+# --- the Jeffcott rotor against its closed forms -------------------------------------------------
+
+
 @pytest.mark.parametrize("zeta", [0.01, 0.05])
 def test_jeffcott_orbit_and_resistive_torque_are_the_closed_forms(jeffcott, zeta):
     """Radius ``m_u eps W^2 / |k - M W^2 + i c W|`` and ``T_res = c W A^2`` at every grid speed, within 1e-4.
@@ -91,6 +94,9 @@ def test_separation_margin_is_relative_to_the_operating_speed(jeffcott):
     assert r.separation_margin(operating) == pytest.approx(expected, rel=1e-12)
     assert 22.9 < expected < 23.1
     assert summary(result)["criticals"][0]["separation_margin"] == pytest.approx(expected)
+
+
+# --- the prediction against run-ups --------------------------------------------------------------
 
 
 @pytest.mark.parametrize("fraction", [0.5, 1.25])
@@ -193,6 +199,9 @@ def test_prescribed_speed_is_never_captured_and_no_drive_torque_gives_no_predict
     assert undriven.resonances[0].pass_torque == pytest.approx(prescribed.resonances[0].pass_torque)
 
 
+# --- the linear response against the nonlinear transient -----------------------------------------
+
+
 @pytest.mark.parametrize("speed", [120.0, 250.0])
 def test_constant_speed_run_of_the_paper_rotor_settles_onto_the_steady_response(tmp_path, speed):
     """The paper rotor at order 2, prescribed constant speed, dampers 200 N s/m (zeta >= 0.1 settles in 0.6 s).
@@ -222,6 +231,9 @@ def test_constant_speed_run_of_the_paper_rotor_settles_onto_the_steady_response(
     print(f"measured: paper rotor at {speed} rad/s: orbit error {orbit_error:.1e}, bearing load {force_error:.1e}")
     assert orbit_error < 5e-3
     assert force_error < 5e-3 and force_vector_error < 5e-3
+
+
+# --- anisotropic and cross-coupled bearings ------------------------------------------------------
 
 
 def test_anisotropic_orbits_forces_and_dissipation_match_a_time_domain_reconstruction(flexible):

@@ -16,12 +16,15 @@ from rotorsweep.response_io import (
 )
 from rotorsweep.runup import run_case
 
+# --- nonlinear steady whirl (order 4) ------------------------------------------------------------
+
 
 def paper_nonlinear(*overrides: str):
     case = load_case(PAPER_CASE, ["response.nonlinear=true", "response.max_speed=400.0", *overrides])
     return case, compute_response(case)
 
 
+@pytest.mark.slow
 def test_small_unbalance_nonlinear_branch_is_the_linear_response(tmp_path):
     """0.3 g on the paper rotor: the order-4 whirl is the linear one (the hardening goes like amplitude^2).
 
@@ -46,6 +49,7 @@ def test_small_unbalance_nonlinear_branch_is_the_linear_response(tmp_path):
         assert r.branch.speed[0] == pytest.approx(0.85 * result.resonances[r.index - 1].speed)
 
 
+@pytest.mark.slow
 def test_hardening_resonance_folds_and_a_constant_speed_run_lands_on_the_branch(tmp_path):
     """20 g with dampers of 8 N s/m: the 2nd critical's resonance leans right and folds twice.
 
@@ -81,6 +85,7 @@ def test_hardening_resonance_folds_and_a_constant_speed_run_lands_on_the_branch(
     assert abs(linear / expected - 1) > 0.05
 
 
+@pytest.mark.slow
 def test_nonlinear_prediction_is_the_captured_run_of_the_paper_rotor(tmp_path):
     """20 g, T = 0.1 N m (the paper's Fig. 19-20 case): the run is captured at the 2nd critical, held by the
     hardening just above it; the branch's torque predicts that speed within 0.1 %, the linear one 1 % low."""

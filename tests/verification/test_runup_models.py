@@ -15,6 +15,8 @@ from rotorsweep.model import build_model
 from rotorsweep.plan import choose_formulation
 from rotorsweep.reduction import modal_basis
 
+# --- 3. constant speed: the steady orbit is the harmonic unbalance response -------------------
+
 
 def harmonic_response(model, speed):
     """``(K - W^2 M + i W (C + W G)) X = F`` of the linear model (M with the unbalance masses).
@@ -81,6 +83,9 @@ def test_overdamped_modes_are_not_critical_speeds(jeffcott):
     np.testing.assert_allclose(found.forward, [rotor.omega_d], rtol=1e-4)
 
 
+# --- 6. order 4 minus order 2 ~ amplitude^2 -----------------------------------------------------
+
+
 def steady_amplitude(simulate, flexible, order, unbalance_mass, speed, name):
     case = flexible(elements=4, damping=200.0, unbalance_mass=unbalance_mass, order=order,
                     drive={"kind": "speed", "initial_speed": speed},
@@ -110,6 +115,10 @@ def test_order_4_correction_scales_like_amplitude_squared(simulate, flexible):
     assert delta[1] / delta[0] == pytest.approx(growth**2, rel=0.1)
 
 
+# --- 7. modal reduction converges to the full model ---------------------------------------------
+
+
+@pytest.mark.slow
 def test_modal_path_converges_to_the_full_path(simulate, flexible):
     """0.3 s torque-driven from 100 rad/s (order 4, paper rotor with 4 elements): modal vs full (Radau).
 
