@@ -212,7 +212,7 @@ def _v_plane(x: np.ndarray) -> np.ndarray:
 
 
 def rotor_with(axial: str, **options):
-    """``small_rotor`` of tests/test_dynamics.py (disk, two unbalances, anisotropic bearings) under ``axial``."""
+    """``small_rotor`` of tests/rotors.py (disk, two unbalances, anisotropic bearings) under ``axial``."""
     case, _ = small_rotor(4, **options)
     case["model"]["axial"] = axial
     return build_model(case_from_dict(case))
@@ -221,7 +221,7 @@ def rotor_with(axial: str, **options):
 @pytest.mark.parametrize("axial, terms", [("immovable", ("axial",)), ("immovable", None), ("free", None)])
 def test_equations_of_motion_are_lagranges_equations_under_each_axial_condition(axial, terms):
     """``mass_and_forces`` against eq 31 by finite differences of ``energies``: the stretching alone
-    (``isolate``) and all terms together, full basis, 3 random states (tests/test_dynamics.py's check)."""
+    (``isolate``) and all terms together, full basis, 3 random states (test_equations_of_motion.py's check)."""
     model = rotor_with(axial, kxy=2e4, damping=30.0)
     dyn = reduce(model, modal_basis(model, None))
     dyn = isolate(dyn, terms) if terms else dyn
@@ -277,7 +277,7 @@ def test_axial_conditions_give_different_forces():
 
 @pytest.mark.parametrize("axial", ["immovable", "free"])
 def test_free_rotor_conserves_energy_under_each_axial_condition(axial):
-    """No damping, torque or load, deflected 1 mm, 1 s (tests/test_dynamics.py's ``conservation_drift``):
+    """No damping, torque or load, deflected 1 mm, 1 s (tests/checks.py's ``conservation_drift``):
     ``T + U`` drifts below 1e-8 of max U; with the stretching weights x 1.1 in the equations only it
     drifts orders of magnitude more (immovable)."""
     case = free_rotor(4, 4, "modal")
@@ -297,7 +297,7 @@ def test_free_rotor_conserves_energy_under_each_axial_condition(axial):
 def test_energy_ledger_closes_under_each_axial_condition(simulate, flexible, axial):
     """A torque-driven run-up with dampers, cross-coupling and a load (``rotorsweep run``'s path): the
     ledger ``drive - load - dissipated = Delta(T + U)`` within 1e-6 of the drive work and 1e-4 of the
-    dissipated energy at every sample (tests/test_dynamics.py's ledger test, under ``axial``)."""
+    dissipated energy at every sample (tests/verification/test_energy.py's ledger test, under ``axial``)."""
     drive = {"kind": "torque", "torque": 0.2, "initial_speed": 100.0, "load_torque": 0.05}
     case = flexible(order=4, damping=20.0, kxy=2e3, drive=drive, run={"duration": 0.5, "rtol": 1e-10, "atol": 1e-12})
     case["model"]["axial"] = axial

@@ -210,7 +210,7 @@ def test_controlled_drive_tracks_its_ramp_and_holds_the_target(jeffcott, tmp_pat
 def test_controlled_drive_is_captured_when_its_limit_is_below_the_resonance_demand(
     simulate, jeffcott, limit_fraction, outcome
 ):
-    """The Sommerfeld rotor of tests/test_runup.py (zeta 0.1, 0.1 kg at 50 mm): peak resistive torque
+    """The Sommerfeld rotor of tests/verification/test_passage.py (zeta 0.1, 0.1 kg at 50 mm): peak resistive torque
     ``max c W A(W)^2``.  A 2 rad/s^2 ramp needs 0.004 N m for the rigid rotor, below both limits; with
     half the peak as the limit the spin tracks until the resonance demands more, then falls behind and
     is captured; with three times the peak it passes, tracking within ``peak / (J w_b)``."""

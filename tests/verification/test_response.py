@@ -1,6 +1,6 @@
 """The linear steady 1X response, its resistive torque and the run-up prediction.
 
-Truths: the Jeffcott closed forms (tests/conftest.py), an explicit time-domain reconstruction of
+Truths: the Jeffcott closed forms (tests/rotors.py), an explicit time-domain reconstruction of
 the orbits, bearing forces and dissipated power, and full nonlinear runs (`run_case`).
 docs/verification.md, sect. 12, lists the measured numbers."""
 
@@ -101,7 +101,7 @@ def test_separation_margin_is_relative_to_the_operating_speed(jeffcott):
 
 @pytest.mark.parametrize("fraction", [0.5, 1.25])
 def test_prediction_matches_the_run_below_and_above_the_pass_torque(jeffcott, simulate, fraction):
-    """Torque drive of ``fraction`` x the predicted pass torque from 20 rad/s (the setup of tests/test_runup.py).
+    """Torque drive of ``fraction`` x the predicted pass torque from 20 rad/s (the setup of test_passage.py).
 
     Below (0.5) the prediction is ``captured`` at critical 1 at the run's final speed (within 0.1 %:
     the run is judged over 5 revolutions of a slowly settling spin); above (1.25) both pass.  The
