@@ -9,7 +9,8 @@ from pathlib import Path
 import h5py
 import numpy as np
 import pytest
-from typer.testing import CliRunner
+from rotors import PAPER_CASE as PAPER
+from rotors import runner
 
 from rotorsweep import cli
 from rotorsweep.case import case_to_toml, load_case
@@ -17,16 +18,18 @@ from rotorsweep.errors import CaseError
 from rotorsweep.h5io import atomic_h5, dataset, string_attr
 from rotorsweep.modal import modal_analysis
 from rotorsweep.model import build_model
-from rotorsweep.modes_io import RPM_PER_RAD_S, read_modes, write_modes
+from rotorsweep.modes_io import read_modes, write_modes
 from rotorsweep.readers import read_boundary, read_spin
+from rotorsweep.report import RPM_PER_RAD_S
 from rotorsweep.runup import run_case
 from rotorsweep.waterfall import read_history, waterfall_file, waterfall_from_run
 
-ROOT = Path(__file__).resolve().parents[1]
-PAPER = ROOT / "cases" / "paper_table2.toml"
 TITLE = "Aluminium shaft on soft bearings (paper, Table 2)"
+
+
 SHORT = ["run.duration=0.5", "run.output_rate=500"]
-runner = CliRunner()
+
+
 needs_matplotlib = pytest.mark.skipif(importlib.util.find_spec("matplotlib") is None, reason="needs the plot extra")
 
 
@@ -41,13 +44,6 @@ def files(tmp_path_factory) -> dict[str, Path]:
     write_modes(paths["modes"], case, modal_analysis(build_model(case), case.modes.max_speed, 21, case.modes.count))
     waterfall_file(paths["run"], paths["wf"], node=2, bands=10)
     return paths
-
-
-@pytest.fixture(autouse=True)
-def close_figures():
-    yield
-    if "matplotlib.pyplot" in sys.modules:
-        sys.modules["matplotlib.pyplot"].close("all")
 
 
 def read(path: Path, *names: str) -> list[np.ndarray]:
@@ -95,46 +91,6 @@ def region_bounds(region, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     low = np.array([path[np.isclose(path[:, 0], xi), 1].min() for xi in x])
     high = np.array([path[np.isclose(path[:, 0], xi), 1].max() for xi in x])
     return low, high
-
-
-# --- pure helpers (no matplotlib needed) ------------------------------------------------------
-
-
-def test_local_maxima_are_the_peaks_of_the_signal():
-    from rotorsweep.plots import local_maxima
-
-    t = np.linspace(0.0, 1.0, 1001)
-    y = (1 + t) * np.sin(2 * np.pi * 5 * t)
-    peaks = local_maxima(y)
-    np.testing.assert_allclose(t[peaks], 0.05 + 0.2 * np.arange(5), atol=2e-3)
-    assert local_maxima(np.array([0.0, 1.0, 1.0, 0.0, 2.0, 0.0])).tolist() == [1, 4]
-
-
-def test_case_labels_name_only_the_keys_that_differ():
-    from rotorsweep.plots import case_labels, flatten
-
-    assert flatten({"a": {"b": 1}, "u": [{"m": 2.0}, {"m": 3.0}]}) == {"a.b": 1, "u.0.m": 2.0, "u.1.m": 3.0}
-    cases = ['t = "x"\n[d]\ntorque = 0.1\nkind = "torque"\n', 't = "x"\n[d]\ntorque = 0.2\nkind = "torque"\n']
-    assert case_labels(cases, ["a.h5", "b.h5"]) == ["d.torque = 0.1", "d.torque = 0.2"]
-    assert case_labels([cases[0], cases[0]], ["a.h5", "b.h5"]) == ["a.h5", "b.h5"]
-
-
-def test_centreline_of_a_circular_forward_mode_is_its_real_shape():
-    from rotorsweep.plots import centreline
-
-    deflection = np.array([0.5, 1.0, -0.3])
-    shape = np.zeros(12, dtype=complex)
-    shape[0::4], shape[1::4] = -1j * deflection, deflection  # peak on v: the orbit is seen along y
-    np.testing.assert_allclose(centreline(shape), deflection, atol=1e-15)
-
-
-def test_parse_window_errors_name_the_parameter():
-    from rotorsweep.plots import parse_window
-
-    assert [parse_window(text) for text in ("1.5:2", ":2", "3:")] == [(1.5, 2.0), (None, 2.0), (3.0, None)]
-    for bad in ("2", "a:b", "2:1"):
-        with pytest.raises(CaseError, match="^window "):
-            parse_window(bad)
 
 
 def test_missing_matplotlib_is_a_clear_error(files, monkeypatch):

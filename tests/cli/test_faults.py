@@ -1,7 +1,6 @@
 """Faults, interrupts and concurrency: dying workers, write errors, signals, orphans, concurrent writers, paths."""
 
 import contextlib
-import csv
 import json
 import os
 import resource
@@ -17,18 +16,16 @@ from pathlib import Path
 import h5py
 import pytest
 import tomli_w
-from typer.testing import CliRunner
+from rotors import PAPER_CASE as PAPER
+from rotors import read_csv, runner, tiny_rotor
 
 from rotorsweep import cli, executors, h5io
 from rotorsweep.errors import OutputError, OutputWriteError
 from rotorsweep.study import NOT_STARTED, STUDY_LOCK, study_directory
 
-from conftest import tiny_rotor
-
-runner = CliRunner()
-ROOT = Path(__file__).resolve().parents[1]
-PAPER = ROOT / "cases" / "paper_table2.toml"
 TIMEOUT = 60  # s, for any subprocess
+
+
 LONG = ("--set", "run.duration=60", "--set", "run.output_rate=200")  # the paper case for ~9 s: to be stopped
 
 
@@ -79,11 +76,6 @@ def outcome(path: Path) -> str:
         return f.attrs["outcome"]
 
 
-def read_csv(path: Path) -> list[dict[str, str]]:
-    with path.open(newline="", encoding="utf-8") as f:
-        return list(csv.DictReader(f))
-
-
 def one_error_line(stderr: str) -> str:
     assert "Traceback" not in stderr
     lines = stderr.strip().splitlines()
@@ -106,6 +98,7 @@ def test_a_dying_worker_fails_only_its_task_and_is_replaced():
     assert all(error is None and value > 0 for tag, (value, error) in results.items() if tag != "dies")
 
 
+@pytest.mark.slow
 def test_a_killed_worker_becomes_a_failed_row_and_the_sweep_goes_on(tmp_path):
     out = tmp_path / "out"
     durations = "run.duration=60,0.2,0.3"  # the first point is long enough to be killed
@@ -145,6 +138,7 @@ def test_a_write_error_exits_4_with_one_line_and_keeps_the_previous_file(tmp_pat
     assert sorted(p.name for p in tmp_path.iterdir()) == ["x.h5"]
 
 
+@pytest.mark.slow
 def test_a_write_error_in_a_worker_fails_its_point_only(tmp_path):
     out = tmp_path / "out"
     durations = "run.duration=2,0.1"  # files of 2.5 MB and 0.86 MB (whole chunks)
@@ -175,6 +169,7 @@ def test_a_failed_write_removes_the_partial_file_and_is_never_closed(tmp_path, m
 # --- 3. interrupts -----------------------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_a_second_interrupt_does_not_destroy_the_interrupted_file(tmp_path):
     output = tmp_path / "x.h5"
     run = subprocess.Popen(command("run", PAPER, *LONG, "-o", output, "--json"), stdout=subprocess.PIPE,
@@ -226,6 +221,7 @@ def test_an_interrupt_before_the_integration_leaves_the_previous_file(case_file,
     assert output.read_bytes() == b"previous result"
 
 
+@pytest.mark.slow
 def test_an_interrupted_sweep_marks_the_points_not_run_as_interrupted(tmp_path):
     out = tmp_path / "out"
     durations = "run.duration=60,0.2,0.3"
@@ -248,6 +244,7 @@ def test_an_interrupted_sweep_marks_the_points_not_run_as_interrupted(tmp_path):
 # --- 4. orphans --------------------------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_workers_of_a_killed_sweep_exit_and_write_nothing(tmp_path):
     out = tmp_path / "out"
     durations = "run.duration=60,61"
@@ -266,6 +263,7 @@ def test_workers_of_a_killed_sweep_exit_and_write_nothing(tmp_path):
 # --- 5. concurrent writers ---------------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_a_second_writer_of_one_file_exits_2_and_leaves_the_first_alone(tmp_path):
     output = tmp_path / "x.h5"
     first = subprocess.Popen(command("run", PAPER, *LONG, "-o", output, "--quiet"), stderr=subprocess.PIPE, text=True)
@@ -465,6 +463,7 @@ def test_an_internal_error_under_json_is_json_too(case_file, monkeypatch):
     assert json.loads(result.stdout) == {"error": "internal error: ZeroDivisionError: a bug", "exit_code": 1}
 
 
+@pytest.mark.slow
 def test_quiet_sweep_prints_nothing(case_file, tmp_path):
     result = invoke("sweep", case_file, "--vary", "unbalance.0.mass=1e-3", "-o", tmp_path / "out", "-j", "1", "-q")
     assert result.exit_code == 0, result.stderr

@@ -9,19 +9,12 @@ from typing import Any
 
 import pytest
 import tomli_w
-from typer.testing import CliRunner
+from rotors import PAPER_CASE as PAPER
+from rotors import ROOT, paper_dict, runner
 
 from rotorsweep import __version__, cli
 from rotorsweep.case import case_from_dict, load_case
 from rotorsweep.errors import CaseError, SolverError
-
-ROOT = Path(__file__).resolve().parents[1]
-PAPER = ROOT / "cases" / "paper_table2.toml"
-runner = CliRunner()
-
-
-def paper_dict() -> dict[str, Any]:
-    return tomllib.loads(PAPER.read_text(encoding="utf-8"))
 
 
 def write(tmp_path: Path, data: dict[str, Any]) -> Path:
@@ -220,6 +213,7 @@ def test_installed_console_script_checks_the_paper_case():
 
 # --- the core names parameters, the CLI spells them as options ---------------------------------
 
+
 PACKAGE = ROOT / "rotorsweep"
 
 
@@ -243,7 +237,7 @@ def test_every_parameter_the_core_names_has_an_option_and_no_core_string_spells_
     from rotorsweep.figures import KINDS
 
     raised, spelled = set(), []
-    for path in sorted(PACKAGE.glob("*.py")):
+    for path in sorted(PACKAGE.rglob("*.py")):
         text = path.read_text(encoding="utf-8")
         raised |= set(re.findall(r'InputError\(\s*"(\w+)"', text))
         related = re.findall(r'\(((?:"\w+",?\s*)+)\)\)', text)  # the related names closing an InputError(...)
