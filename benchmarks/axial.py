@@ -27,11 +27,11 @@ CONDITIONS = ("local", "immovable", "free")
 
 def kernel_time(axial: str) -> float:
     """Median time (s) of one ``equations_of_motion`` call under ``axial``."""
-    from rotorsweep.case import load_case
-    from rotorsweep.dynamics import reduce
-    from rotorsweep.kernels import equations_of_motion
-    from rotorsweep.model import build_model
-    from rotorsweep.reduction import modal_basis
+    from rotorsweep.analysis.dynamics import reduce
+    from rotorsweep.analysis.kernels import equations_of_motion
+    from rotorsweep.analysis.reduction import modal_basis
+    from rotorsweep.rotor.case import load_case
+    from rotorsweep.rotor.model import build_model
 
     model = build_model(load_case(CASE, [f"model.axial={axial}"]))
     dyn = reduce(model, modal_basis(model, 1.5 * 1500.0))
@@ -54,7 +54,7 @@ def kernel_time(axial: str) -> float:
 
 def run_time(axial: str, output: Path) -> tuple[float, float, int]:
     """Wall and CPU time (s) and RHS calls of one ``rotorsweep run`` process of the paper case under ``axial``."""
-    command = [sys.executable, "-c", "from rotorsweep.cli import app; app()", "run", str(CASE), "-o", str(output),
+    command = [sys.executable, "-c", "from rotorsweep.ui.cli import app; app()", "run", str(CASE), "-o", str(output),
                "--quiet", "--set", f"model.axial={axial}"]
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()

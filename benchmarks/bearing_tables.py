@@ -48,12 +48,12 @@ CONFIGS = [
 
 def kernel_costs(calls: int) -> dict:
     """Microseconds per compiled right-hand-side call, constant bearings and the same with a table."""
-    from rotorsweep.case import load_case
-    from rotorsweep.drive import ConstantTorque
-    from rotorsweep.dynamics import reduce
-    from rotorsweep.model import build_model
-    from rotorsweep.reduction import modal_basis
-    from rotorsweep.transient import RunupProblem
+    from rotorsweep.analysis.dynamics import reduce
+    from rotorsweep.analysis.reduction import modal_basis
+    from rotorsweep.analysis.transient import RunupProblem
+    from rotorsweep.rotor.case import load_case
+    from rotorsweep.rotor.drive import ConstantTorque
+    from rotorsweep.rotor.model import build_model
 
     plain = build_model(load_case(PAPER))
     tabled = build_model(load_case(PAPER, constant_tables()))
@@ -77,7 +77,7 @@ def kernel_costs(calls: int) -> dict:
 
 def frozen_at_rest(case):
     """``case`` with every bearing coefficient table replaced by its value at rest (constant bearings)."""
-    from rotorsweep.case import case_from_dict, case_to_dict
+    from rotorsweep.rotor.case import case_from_dict, case_to_dict
 
     data = case_to_dict(case)
     for bearing in data["bearing"]:
@@ -94,8 +94,8 @@ def one(case: str, overrides: list[str]) -> dict:
 
     import h5py
 
-    from rotorsweep.case import load_case
-    from rotorsweep.runup import run_case
+    from rotorsweep.rotor.case import load_case
+    from rotorsweep.simulation.runup import run_case
 
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "run.h5"

@@ -38,8 +38,8 @@ def one(overrides: list[str], output: str) -> dict:
     """Run one configuration in this process; return the figures and keep the file."""
     import time
 
-    from rotorsweep.case import load_case
-    from rotorsweep.runup import run_case
+    from rotorsweep.rotor.case import load_case
+    from rotorsweep.simulation.runup import run_case
 
     start = time.perf_counter()
     summary = run_case(load_case(CASE, overrides), output)
@@ -59,7 +59,7 @@ def tracked_orbits(path: Path) -> np.ndarray:
     """Major semi-axis (m) of every node's 1X orbit at ``SPEEDS``: (speeds, nodes)."""
     import h5py
 
-    from rotorsweep.harmonic import orbit_axes, tracked_1x
+    from rotorsweep.analysis.harmonic import orbit_axes, tracked_1x
 
     with h5py.File(path) as f:
         t, angle, speed = f["time"][()], f["spin/angle"][()], f["spin/speed"][()]

@@ -24,12 +24,19 @@ CASES = ["paper_table2", "paper_induction", "paper_curve", "paper_controlled", "
 def rhs_costs(calls: int = 20000, repeats: int = 7) -> dict[str, float]:
     """Median time (µs) of one right-hand-side call per drive and load."""
 
-    from rotorsweep.case import load_case
-    from rotorsweep.drive import (ConstantTorque, ControlledSpeed, InductionMotor, Motor, SoftStart, SpinLoad,
-                                  TorqueCurve)
-    from rotorsweep.model import build_model
-    from rotorsweep.plan import choose_formulation
-    from rotorsweep.transient import RunupProblem
+    from rotorsweep.analysis.transient import RunupProblem
+    from rotorsweep.rotor.case import load_case
+    from rotorsweep.rotor.drive import (
+        ConstantTorque,
+        ControlledSpeed,
+        InductionMotor,
+        Motor,
+        SoftStart,
+        SpinLoad,
+        TorqueCurve,
+    )
+    from rotorsweep.rotor.model import build_model
+    from rotorsweep.simulation.plan import choose_formulation
 
     case = load_case(ROOT / "cases" / "paper_table2.toml")
     model = build_model(case)

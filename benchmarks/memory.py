@@ -24,8 +24,8 @@ OVERRIDES = ['drive.kind="speed"', "drive.initial_speed=200.0", "run.output_rate
 def one(duration: float, output: str) -> dict:
     import tomllib
 
-    from rotorsweep.case import apply_overrides, case_from_dict
-    from rotorsweep.runup import run_case
+    from rotorsweep.rotor.case import apply_overrides, case_from_dict
+    from rotorsweep.simulation.runup import run_case
 
     data = tomllib.loads((ROOT / "cases" / "paper_table2.toml").read_text())
     del data["drive"]["torque"]  # the paper's torque drive becomes a prescribed speed

@@ -18,8 +18,8 @@ CRITICAL = 3
 
 def curve(order: int) -> tuple[list[float], float]:
     """Pass torques (N m) at ``MASSES`` and the wall time (s) of the whole curve."""
-    from rotorsweep.boundary import quasi_static_threshold
-    from rotorsweep.case import load_case
+    from rotorsweep.rotor.case import load_case
+    from rotorsweep.studies.boundary import quasi_static_threshold
 
     start = time.perf_counter()
     torques = [

@@ -73,9 +73,9 @@ def rotorsweep_figures():
     """The paper case without its unbalance mass, its rotor parameters, and rotorsweep's figures."""
     import numpy as np
 
-    from rotorsweep import modal
-    from rotorsweep.case import case_from_dict, case_to_dict, load_case
-    from rotorsweep.model import build_model
+    from rotorsweep.analysis import modal
+    from rotorsweep.rotor.case import case_from_dict, case_to_dict, load_case
+    from rotorsweep.rotor.model import build_model
 
     data = case_to_dict(load_case(PAPER))
     data.pop("unbalance")

@@ -59,8 +59,8 @@ def ross_figures(spec: dict) -> dict:
 
 def rotorsweep_figures() -> tuple[dict, dict]:
     """The ROSS spec, and rotorsweep's response with its wall time (best of 5)."""
-    from rotorsweep.case import load_case
-    from rotorsweep.response_io import compute_response
+    from rotorsweep.rotor.case import load_case
+    from rotorsweep.simulation.response_io import compute_response
 
     case = load_case(PAPER)
     times = []

@@ -155,7 +155,7 @@ def speed_case(duration: float, output_rate: float | None, **run):
     """The paper case with the prescribed ramp, order 2, over ``duration`` s (``None``: default output rate).
 
     ``run`` overrides further ``[run]`` keys (the tight-tolerance reference)."""
-    from rotorsweep.case import case_from_dict
+    from rotorsweep.rotor.case import case_from_dict
 
     data = tomllib.loads(CASE.read_text())
     del data["drive"]["torque"]  # --set cannot delete a key
@@ -172,8 +172,8 @@ def speed_case(duration: float, output_rate: float | None, **run):
 
 def forward_criticals(case, max_speed: float) -> list[float]:
     """Forward critical speeds (rad/s) of the case's linear model up to ``max_speed``."""
-    from rotorsweep.modal import critical_speeds
-    from rotorsweep.model import build_model
+    from rotorsweep.analysis.modal import critical_speeds
+    from rotorsweep.rotor.model import build_model
 
     return critical_speeds(build_model(case), max_speed=max_speed).forward.tolist()
 
@@ -184,7 +184,7 @@ def forward_criticals(case, max_speed: float) -> list[float]:
 def rotorsweep_run(case, path: Path, counter: dict) -> dict:
     import h5py
 
-    from rotorsweep.runup import run_case
+    from rotorsweep.simulation.runup import run_case
 
     counter["n"] = 0
     start = time.perf_counter()

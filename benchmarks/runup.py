@@ -1,6 +1,6 @@
 """Run-up speed and accuracy benchmark (by hand, not in CI): ``python benchmarks/runup.py``.
 
-Every configuration runs ``rotorsweep.runup.run_case`` in a fresh subprocess (so peak RSS
+Every configuration runs ``rotorsweep.simulation.runup.run_case`` in a fresh subprocess (so peak RSS
 is that run's) on ``cases/paper_table2.toml`` with ``--set`` overrides, and prints wall time,
 integration steps, right-hand-side calls, the per-critical peaks and final speed, their
 deviation from a tight-tolerance reference of the same case, and peak RSS.
@@ -62,7 +62,7 @@ def one(overrides: list[str]) -> dict:
     """Run one configuration in this process and return its figures (called in a subprocess)."""
     import h5py
 
-    from rotorsweep.runup import run_case
+    from rotorsweep.simulation.runup import run_case
 
     steps = count_steps()
 
@@ -93,7 +93,7 @@ def paper_case(overrides: list[str]):
     """The paper case with its bearings and unbalance placed by ``z`` (so a finer mesh keeps them in place)."""
     import tomllib
 
-    from rotorsweep.case import apply_overrides, case_from_dict
+    from rotorsweep.rotor.case import apply_overrides, case_from_dict
 
     data = tomllib.loads(CASE.read_text())
     length, elements = data["shaft"]["length"], data["shaft"]["elements"]

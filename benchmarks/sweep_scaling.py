@@ -22,8 +22,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from rotorsweep.executors import dask_runner, local_runner
-from rotorsweep.sweep import build_study, run_sweep
+from rotorsweep.studies.executors import dask_runner, local_runner
+from rotorsweep.studies.sweep import build_study, run_sweep
 
 ROOT = Path(__file__).resolve().parents[1]
 CASE = ROOT / "cases" / "paper_table2.toml"

@@ -25,7 +25,7 @@ def use_single_threaded_blas() -> None:
 def __getattr__(name: str):
     """``open_run`` on first use, so that importing rotorsweep loads neither numpy nor xarray."""
     if name == "open_run":
-        from .xarray_io import open_run
+        from .files.xarray_io import open_run
 
         return open_run
     raise AttributeError(f"module 'rotorsweep' has no attribute {name!r}")

@@ -7,10 +7,10 @@ import dataclasses
 
 import numpy as np
 
-from rotorsweep.drive import (
+from rotorsweep.analysis.transient import RunupProblem, integrate
+from rotorsweep.rotor.drive import (
     ConstantTorque,
 )
-from rotorsweep.transient import RunupProblem, integrate
 
 RNG_SEED = 20240611
 

@@ -7,8 +7,8 @@ import sys
 import pytest
 from rotors import Jeffcott, RunResult, flexible_rotor, harmonic_fit, read_result
 
-from rotorsweep.case import case_from_dict
-from rotorsweep.runup import run_case
+from rotorsweep.rotor.case import case_from_dict
+from rotorsweep.simulation.runup import run_case
 
 
 @pytest.fixture

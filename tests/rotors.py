@@ -21,12 +21,12 @@ import h5py
 import numpy as np
 from typer.testing import CliRunner
 
-from rotorsweep.case import case_from_dict, load_case
-from rotorsweep.model import build_model
-from rotorsweep.response_io import (
+from rotorsweep.rotor.case import case_from_dict, load_case
+from rotorsweep.rotor.model import build_model
+from rotorsweep.simulation.response_io import (
     compute_response,
 )
-from rotorsweep.runup import RunSummary
+from rotorsweep.simulation.runup import RunSummary
 
 ALUMINIUM = {"density": 2700.0, "youngs_modulus": 70e9}  # the paper's Table 2 material
 ROOT = Path(__file__).resolve().parents[1]

@@ -7,8 +7,8 @@ which it equals the paper's 0.1 N m (quadratic through 4.0, 4.2, 4.4 g).
 
 import numpy as np
 
-from rotorsweep.boundary import quasi_static_threshold
-from rotorsweep.case import load_case
+from rotorsweep.rotor.case import load_case
+from rotorsweep.studies.boundary import quasi_static_threshold
 
 CASE = "cases/paper_table2.toml"
 

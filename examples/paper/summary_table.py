@@ -1,6 +1,8 @@
 """Print a sweep summary.csv compactly: varied value(s), outcome, speeds (rad/s), peaks per critical (mm)."""
 
-import csv, sys
+import csv
+import sys
+
 rows = list(csv.DictReader(open(sys.argv[1])))
 cols = list(rows[0]); keys = cols[1:cols.index("outcome")]
 peaks = [c for c in cols if c.startswith("peak_")]

@@ -9,13 +9,13 @@ import pytest
 import tomli_w
 from rotors import runner
 
-from rotorsweep import cli
-from rotorsweep.boundary import (
+from rotorsweep.analysis.modal import critical_speeds
+from rotorsweep.rotor.case import case_from_dict
+from rotorsweep.rotor.model import build_model
+from rotorsweep.studies.boundary import (
     bisection_steps,
 )
-from rotorsweep.case import case_from_dict
-from rotorsweep.modal import critical_speeds
-from rotorsweep.model import build_model
+from rotorsweep.ui import cli
 
 # --- a real boundary with a threshold known from physics ---------------------------------------
 

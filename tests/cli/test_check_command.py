@@ -12,9 +12,10 @@ import tomli_w
 from rotors import PAPER_CASE as PAPER
 from rotors import ROOT, paper_dict, runner
 
-from rotorsweep import __version__, cli
-from rotorsweep.case import case_from_dict, load_case
+from rotorsweep import __version__
 from rotorsweep.errors import CaseError, SolverError
+from rotorsweep.rotor.case import case_from_dict, load_case
+from rotorsweep.ui import cli
 
 
 def write(tmp_path: Path, data: dict[str, Any]) -> Path:
@@ -234,7 +235,7 @@ def test_an_input_error_names_the_parameter_and_the_cli_its_option():
 def test_every_parameter_the_core_names_has_an_option_and_no_core_string_spells_one():
     import re
 
-    from rotorsweep.figures import KINDS
+    from rotorsweep.ui.figures import KINDS
 
     raised, spelled = set(), []
     for path in sorted(PACKAGE.rglob("*.py")):
@@ -252,7 +253,7 @@ def test_every_parameter_the_core_names_has_an_option_and_no_core_string_spells_
 
 def test_a_python_caller_sees_parameter_names_and_the_command_line_its_options(tmp_path):
     from rotorsweep.errors import InputError
-    from rotorsweep.executors import open_runner
+    from rotorsweep.studies.executors import open_runner
 
     with pytest.raises(InputError, match=r"^jobs 0: expected an integer >= 1$"), open_runner(jobs=0):
         pass

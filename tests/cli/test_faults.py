@@ -19,9 +19,11 @@ import tomli_w
 from rotors import PAPER_CASE as PAPER
 from rotors import read_csv, runner, tiny_rotor
 
-from rotorsweep import cli, executors, h5io
 from rotorsweep.errors import OutputError, OutputWriteError
-from rotorsweep.study import NOT_STARTED, STUDY_LOCK, study_directory
+from rotorsweep.files import h5io
+from rotorsweep.studies import executors
+from rotorsweep.studies.study import NOT_STARTED, STUDY_LOCK, study_directory
+from rotorsweep.ui import cli
 
 TIMEOUT = 60  # s, for any subprocess
 
@@ -38,7 +40,7 @@ def case_file(tmp_path) -> Path:
 
 def command(*args) -> list[str]:
     """The CLI as a separate process, as a shell runs it."""
-    return [sys.executable, "-c", "from rotorsweep.cli import app; app()", *map(str, args)]
+    return [sys.executable, "-c", "from rotorsweep.ui.cli import app; app()", *map(str, args)]
 
 
 def invoke(*args):
@@ -212,7 +214,7 @@ def test_an_interrupt_before_the_integration_leaves_the_previous_file(case_file,
     def interrupted_setup(case, path, progress=None, plan=None):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr("rotorsweep.runup.run_case", interrupted_setup)
+    monkeypatch.setattr("rotorsweep.simulation.runup.run_case", interrupted_setup)
     result = invoke("run", case_file, "-o", output)
     assert result.exit_code == cli.EXIT_INTERRUPTED
     assert one_error_line(result.stderr) == (
@@ -419,7 +421,7 @@ def test_a_closed_port_is_reported_as_such():
 
 def test_numpy_warnings_stay_off_stderr_of_the_cli():
     code = (
-        "import numpy as np, rotorsweep.cli as cli\n"
+        "import numpy as np, rotorsweep.ui.cli as cli\n"
         "def load(path, overrides):\n"
         "    np.log(np.zeros(1))\n"
         "    return cli.load_case(path, overrides or ())\n"

@@ -8,8 +8,9 @@ import pytest
 from rotors import PAPER_CASE as PAPER
 from rotors import paper, runner
 
-from rotorsweep import cli, guards
-from rotorsweep.plan import plan_run
+from rotorsweep.simulation import guards
+from rotorsweep.simulation.plan import plan_run
+from rotorsweep.ui import cli
 
 
 def invoke(*args: str):
@@ -40,7 +41,7 @@ def test_cli_refuses_an_oversized_run_and_modes_in_one_line(tmp_path):
 
 def test_free_memory_obeys_an_address_space_limit():
     code = ("import resource; resource.setrlimit(resource.RLIMIT_AS, (4 * 10**9, resource.RLIM_INFINITY)); "
-            "from rotorsweep.guards import free_memory; print(free_memory())")
+            "from rotorsweep.simulation.guards import free_memory; print(free_memory())")
     free = float(subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout)
     assert 0 < free < 4e9
 

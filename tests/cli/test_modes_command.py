@@ -12,10 +12,11 @@ from rotors import PAPER_CASE as PAPER
 from rotors import TABLE3
 from typer.testing import CliRunner
 
-from rotorsweep import cli, modal
-from rotorsweep.case import case_from_dict, case_to_dict, load_case
-from rotorsweep.model import build_model
-from rotorsweep.modes_io import read_modes, write_modes
+from rotorsweep.analysis import modal
+from rotorsweep.files.modes_io import read_modes, write_modes
+from rotorsweep.rotor.case import case_from_dict, case_to_dict, load_case
+from rotorsweep.rotor.model import build_model
+from rotorsweep.ui import cli
 
 # --- file and command ------------------------------------------------------------------------
 

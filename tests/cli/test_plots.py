@@ -12,17 +12,17 @@ import pytest
 from rotors import PAPER_CASE as PAPER
 from rotors import runner
 
-from rotorsweep import cli
-from rotorsweep.case import case_to_toml, load_case
+from rotorsweep.analysis.modal import modal_analysis
 from rotorsweep.errors import CaseError
-from rotorsweep.h5io import atomic_h5, dataset, string_attr
-from rotorsweep.modal import modal_analysis
-from rotorsweep.model import build_model
-from rotorsweep.modes_io import read_modes, write_modes
-from rotorsweep.readers import read_boundary, read_spin
-from rotorsweep.report import RPM_PER_RAD_S
-from rotorsweep.runup import run_case
-from rotorsweep.waterfall import read_history, waterfall_file, waterfall_from_run
+from rotorsweep.files.h5io import atomic_h5, dataset, string_attr
+from rotorsweep.files.modes_io import read_modes, write_modes
+from rotorsweep.files.readers import read_boundary, read_spin
+from rotorsweep.rotor.case import case_to_toml, load_case
+from rotorsweep.rotor.model import build_model
+from rotorsweep.simulation.runup import run_case
+from rotorsweep.simulation.waterfall import read_history, waterfall_file, waterfall_from_run
+from rotorsweep.ui import cli
+from rotorsweep.ui.report import RPM_PER_RAD_S
 
 TITLE = "Aluminium shaft on soft bearings (paper, Table 2)"
 
@@ -105,7 +105,7 @@ def test_missing_matplotlib_is_a_clear_error(files, monkeypatch):
 
 @needs_matplotlib
 def test_time_plot_draws_the_node_dof_in_mm(files):
-    from rotorsweep.plots import plot_time
+    from rotorsweep.ui.plots import plot_time
 
     time, u = read(files["run"], "time", "response/u")
     fig = plot_time(read_history(files["run"], 3, "u"))
@@ -122,7 +122,7 @@ def test_time_plot_draws_the_node_dof_in_mm(files):
 
 @needs_matplotlib
 def test_envelope_plots_only_the_local_maxima(files):
-    from rotorsweep.plots import local_maxima, plot_time
+    from rotorsweep.ui.plots import local_maxima, plot_time
 
     time, u = read(files["run"], "time", "response/u")
     line = plot_time(read_history(files["run"], 1, "u"), envelope=True).axes[0].lines[0]
@@ -133,7 +133,7 @@ def test_envelope_plots_only_the_local_maxima(files):
 
 @needs_matplotlib
 def test_spin_plot_shows_angle_speed_criticals_and_capture(files, tmp_path):
-    from rotorsweep.plots import plot_spin
+    from rotorsweep.ui.plots import plot_spin
 
     captured = tmp_path / "captured.h5"
     shutil.copy(files["run"], captured)
@@ -158,7 +158,7 @@ def test_spin_plot_shows_angle_speed_criticals_and_capture(files, tmp_path):
 
 @needs_matplotlib
 def test_orbit_plot_is_u_against_v_with_equal_aspect(files):
-    from rotorsweep.plots import plot_orbit
+    from rotorsweep.ui.plots import plot_orbit
 
     time, u, v = read(files["run"], "time", "response/u", "response/v")
     ax = plot_orbit(read_history(files["run"], 2, "whirl"), window=(0.3, None)).axes[0]
@@ -172,7 +172,7 @@ def test_orbit_plot_is_u_against_v_with_equal_aspect(files):
 def test_campbell_plot_draws_every_branch_coloured_by_damping(files):
     from matplotlib.collections import LineCollection
 
-    from rotorsweep.plots import plot_campbell
+    from rotorsweep.ui.plots import plot_campbell
 
     modal = read_modes(files["modes"])
     c = modal.campbell
@@ -196,7 +196,7 @@ def test_campbell_plot_draws_every_branch_coloured_by_damping(files):
 
 @needs_matplotlib
 def test_modes_plot_draws_the_centreline_of_each_forward_critical(files):
-    from rotorsweep.plots import centreline, plot_modes
+    from rotorsweep.ui.plots import centreline, plot_modes
 
     modal = read_modes(files["modes"])
     s = modal.critical_speeds
@@ -213,9 +213,9 @@ def test_modes_plot_draws_the_centreline_of_each_forward_critical(files):
 
 @needs_matplotlib
 def test_waterfall_plot_from_a_waterfall_file_or_a_run(files):
-    from rotorsweep.figures import plot_files
-    from rotorsweep.plots import plot_waterfall
-    from rotorsweep.waterfall import read_waterfall
+    from rotorsweep.simulation.waterfall import read_waterfall
+    from rotorsweep.ui.figures import plot_files
+    from rotorsweep.ui.plots import plot_waterfall
 
     stored = read_waterfall(files["wf"])
     fig = plot_waterfall(stored, node=2, dof="whirl")
@@ -235,7 +235,7 @@ def test_waterfall_plot_from_a_waterfall_file_or_a_run(files):
 
 @needs_matplotlib
 def test_boundary_plot_draws_points_fits_and_regions(tmp_path):
-    from rotorsweep.plots import plot_boundary
+    from rotorsweep.ui.plots import plot_boundary
 
     data = boundary_file(tmp_path / "boundary.h5")
     fig = plot_boundary(read_boundary(tmp_path / "boundary.h5"))
@@ -258,7 +258,7 @@ def test_boundary_plot_draws_points_fits_and_regions(tmp_path):
 
 @needs_matplotlib
 def test_boundary_plot_leaves_out_a_fit_that_failed(tmp_path):
-    from rotorsweep.plots import plot_boundary
+    from rotorsweep.ui.plots import plot_boundary
 
     path = tmp_path / "boundary.h5"
     data = boundary_file(path)
@@ -274,7 +274,7 @@ def test_boundary_plot_leaves_out_a_fit_that_failed(tmp_path):
 
 @needs_matplotlib
 def test_overlaid_runs_are_labelled_by_the_differing_key(files):
-    from rotorsweep.figures import plot_files
+    from rotorsweep.ui.figures import plot_files
 
     for kind in ("time", "spin", "orbit"):
         fig = plot_files([files["run"], files["heavy"]], kind)
@@ -348,9 +348,9 @@ def test_cli_shows_one_modes_file_at_a_time(files):
 def test_every_plot_draws_into_the_axes_it_is_given(files, tmp_path):
     import matplotlib.pyplot as plt
 
-    from rotorsweep import plots
-    from rotorsweep.readers import read_torques
-    from rotorsweep.waterfall import read_waterfall
+    from rotorsweep.files.readers import read_torques
+    from rotorsweep.simulation.waterfall import read_waterfall
+    from rotorsweep.ui import plots
 
     modal = read_modes(files["modes"])
     boundary_file(tmp_path / "boundary.h5")
@@ -380,7 +380,7 @@ def test_every_plot_draws_into_the_axes_it_is_given(files, tmp_path):
 def test_a_plot_draws_the_object_it_is_given_not_a_file(files):
     from dataclasses import replace
 
-    from rotorsweep.plots import plot_time
+    from rotorsweep.ui.plots import plot_time
 
     history = read_history(files["run"], 1, "u")
     doubled = replace(history, values=2 * history.values, source="")  # computed, not read

@@ -12,18 +12,18 @@ import numpy as np
 import pytest
 from rich.console import Console
 
-from rotorsweep import cli
-from rotorsweep.case import case_to_toml, load_case
-from rotorsweep.h5io import atomic_h5, dataset, string_attr
-from rotorsweep.modal import modal_analysis
-from rotorsweep.model import build_model
-from rotorsweep.modes_io import write_modes
-from rotorsweep.readers import TITLE_LIMIT, FileKindError, open_result, shorten
-from rotorsweep.report import VERDICT_COLUMNS, Column, verdict_table
-from rotorsweep.results import read_run
-from rotorsweep.runup import run_case
-from rotorsweep.verdict import Verdict
-from rotorsweep.waterfall import waterfall_file
+from rotorsweep.analysis.modal import modal_analysis
+from rotorsweep.analysis.verdict import Verdict
+from rotorsweep.files.h5io import atomic_h5, dataset, string_attr
+from rotorsweep.files.modes_io import write_modes
+from rotorsweep.files.readers import TITLE_LIMIT, FileKindError, open_result, shorten
+from rotorsweep.files.results import read_run
+from rotorsweep.rotor.case import case_to_toml, load_case
+from rotorsweep.rotor.model import build_model
+from rotorsweep.simulation.runup import run_case
+from rotorsweep.simulation.waterfall import waterfall_file
+from rotorsweep.ui import cli
+from rotorsweep.ui.report import VERDICT_COLUMNS, Column, verdict_table
 
 pytest.importorskip("matplotlib")
 from rotors import PAPER_CASE as PAPER
@@ -338,7 +338,7 @@ def test_show_prints_markup_in_a_title_as_written(titled):
 
 @pytest.mark.parametrize("kind", ["time", "spin", "orbit", "waterfall"])
 def test_plots_draw_a_dollar_title_as_written(titled, tmp_path, kind):
-    from rotorsweep.figures import plot_files
+    from rotorsweep.ui.figures import plot_files
 
     fig = plot_files(titled, kind)
     fig.savefig(tmp_path / "title.png")  # mathtext would raise on \undefined
@@ -392,7 +392,7 @@ def test_verdict_table_fits_80_columns_with_units_below_the_names(all_columns):
 
 def test_one_more_column_still_fits_80_columns(monkeypatch):
     extra = Column("margin", "%", lambda v, k: "12345.6")
-    monkeypatch.setattr("rotorsweep.report.VERDICT_COLUMNS", (*VERDICT_COLUMNS, extra))
+    monkeypatch.setattr("rotorsweep.ui.report.VERDICT_COLUMNS", (*VERDICT_COLUMNS, extra))
     text = rendered(verdict_table(verdict(4)))
     assert "…" not in text and "12345.6" in text and "(%)" in text
 
@@ -456,7 +456,7 @@ def test_importing_rotorsweep_loads_neither_numpy_nor_xarray():
 def test_a_run_file_from_before_directions_and_bearing_loads_still_shows(judged, tmp_path):
     """A verdict without ``direction``, ``peak_bearing_load``, ``peak_bearing`` and ``stop_time`` (files of
     rotorsweep 0.1): every passage going up, no bearing load, not stopped."""
-    from rotorsweep.results import read_run
+    from rotorsweep.files.results import read_run
 
     path = tmp_path / "older.h5"
     shutil.copy(judged, path)

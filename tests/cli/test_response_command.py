@@ -7,12 +7,12 @@ import numpy as np
 import pytest
 from rotors import PAPER_CASE, jeffcott_response, runner
 
-from rotorsweep import cli
-from rotorsweep.case import case_from_dict
-from rotorsweep.response_io import (
+from rotorsweep.rotor.case import case_from_dict
+from rotorsweep.simulation.response_io import (
     read_response,
     write_response,
 )
+from rotorsweep.ui import cli
 
 # --- files and command line ----------------------------------------------------------------------
 
@@ -96,7 +96,7 @@ def test_cli_bad_input_is_one_error_line_and_exit_2(tmp_path, overrides, fragmen
 
 def test_bode_and_polar_plots_draw_the_file(tmp_path, jeffcott):
     pytest.importorskip("matplotlib")
-    from rotorsweep.plots import plot_bode, plot_polar
+    from rotorsweep.ui.plots import plot_bode, plot_polar
 
     case, result = jeffcott_response(jeffcott(zeta=0.05))
     path = tmp_path / "response.h5"

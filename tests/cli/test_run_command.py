@@ -18,11 +18,11 @@ import xarray as xr
 from rotors import PAPER_CASE as PAPER
 from typer.testing import CliRunner
 
-from rotorsweep import cli
-from rotorsweep.case import case_from_dict
-from rotorsweep.model import build_model
-from rotorsweep.runup import run_case
-from rotorsweep.transient import RunupProblem
+from rotorsweep.analysis.transient import RunupProblem
+from rotorsweep.rotor.case import case_from_dict
+from rotorsweep.rotor.model import build_model
+from rotorsweep.simulation.runup import run_case
+from rotorsweep.ui import cli
 
 # --- 8. result files and the CLI -----------------------------------------------------------------
 
@@ -168,7 +168,7 @@ def test_sigint_leaves_a_complete_interrupted_file(tmp_path, jeffcott):
 
 def test_interrupt_during_a_file_append_still_leaves_a_file(tmp_path, jeffcott, monkeypatch):
     """The SIGINT of the test above, delivered at the one unlucky moment: between two dataset resizes."""
-    from rotorsweep import results
+    from rotorsweep.files import results
 
     original, calls = results.RunWriter.append, []
 

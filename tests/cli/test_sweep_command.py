@@ -13,11 +13,12 @@ import tomli_w
 import xarray as xr
 from rotors import read_csv, runner, tiny_rotor
 
-from rotorsweep import cli, study, sweep
-from rotorsweep.case import case_from_dict
 from rotorsweep.errors import CaseError
-from rotorsweep.executors import open_runner
-from rotorsweep.runup import run_case
+from rotorsweep.rotor.case import case_from_dict
+from rotorsweep.simulation.runup import run_case
+from rotorsweep.studies import study, sweep
+from rotorsweep.studies.executors import open_runner
+from rotorsweep.ui import cli
 
 
 def write_case(path: Path, data: dict) -> Path:
@@ -159,7 +160,7 @@ def test_a_failing_point_is_recorded_and_the_study_goes_on(case_file, tmp_path):
 
 def sweep_process(case_file: Path, out: Path) -> list[str]:
     masses = "unbalance.0.mass=1e-3,2e-3,3e-3,4e-3"
-    code = "from rotorsweep.cli import app; app()"
+    code = "from rotorsweep.ui.cli import app; app()"
     return [sys.executable, "-c", code, "sweep", str(case_file), "--vary", masses, "-o", str(out), "--jobs", "1"]
 
 
@@ -192,7 +193,7 @@ def test_a_killed_sweep_reruns_only_its_unfinished_points(tmp_path):
 
 
 def test_a_row_holds_every_passage_of_its_run_files_verdict(tmp_path):
-    from rotorsweep.results import read_run
+    from rotorsweep.files.results import read_run
 
     path = tmp_path / "p.h5"
     run_case(case_from_dict(tiny_rotor()), path)

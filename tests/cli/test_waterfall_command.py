@@ -7,15 +7,15 @@ import numpy as np
 import pytest
 from rotors import A1, peak, ramp, runner, whirl
 
-from rotorsweep import cli
 from rotorsweep.errors import CaseError
-from rotorsweep.h5io import atomic_h5, string_attr
-from rotorsweep.results import RunWriter
-from rotorsweep.waterfall import (
+from rotorsweep.files.h5io import atomic_h5, string_attr
+from rotorsweep.files.results import RunWriter
+from rotorsweep.simulation.waterfall import (
     read_signal,
     read_waterfall,
     waterfall_from_run,
 )
+from rotorsweep.ui import cli
 
 
 def synthetic_run(path: Path, nodes: int = 3) -> tuple[np.ndarray, np.ndarray]:

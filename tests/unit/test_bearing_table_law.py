@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 from rotors import tiny_rotor
 
-from rotorsweep.case import case_from_dict
 from rotorsweep.errors import CaseError
-from rotorsweep.model import build_model
+from rotorsweep.rotor.case import case_from_dict
+from rotorsweep.rotor.model import build_model
 
 # --- the case ---------------------------------------------------------------------------------
 
@@ -53,7 +53,7 @@ def test_coefficients_are_linear_between_table_speeds_and_held_outside():
 def test_tabulated_kernel_parameters_are_the_named_operators_then_the_tables():
     import inspect
 
-    from rotorsweep.kernels import (
+    from rotorsweep.analysis.kernels import (
         BearingTables,
         KernelOperators,
         equations_of_motion_tabulated,

@@ -7,7 +7,8 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from rotorsweep.boundary import (
+from rotorsweep.errors import CaseError
+from rotorsweep.studies.boundary import (
     ROUNDING_SLACK,
     Search,
     bisection_steps,
@@ -16,8 +17,7 @@ from rotorsweep.boundary import (
     parse_search,
     polynomial_fit,
 )
-from rotorsweep.errors import CaseError
-from rotorsweep.study import PassageFigures, Row
+from rotorsweep.studies.study import PassageFigures, Row
 
 # --- bisection on stub oracles -----------------------------------------------------------------
 

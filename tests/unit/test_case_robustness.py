@@ -8,12 +8,12 @@ from hypothesis import strategies as st
 from rotors import PAPER_CASE as PAPER
 from rotors import paper_dict
 
-from rotorsweep.case import (
+from rotorsweep.errors import CaseError, RotorsweepError
+from rotorsweep.rotor.case import (
     Case,
     case_from_dict,
     load_case,
 )
-from rotorsweep.errors import CaseError, RotorsweepError
 
 # --- robustness: anything TOML can hold either loads or raises CaseError ---------------------
 

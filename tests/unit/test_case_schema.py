@@ -9,7 +9,8 @@ from pydantic import BaseModel, ValidationError
 from rotors import PAPER_CASE as PAPER
 from rotors import ROOT, paper_dict
 
-from rotorsweep.case import (
+from rotorsweep.errors import CaseError
+from rotorsweep.rotor.case import (
     Case,
     Drive,
     ShaftSection,
@@ -20,7 +21,6 @@ from rotorsweep.case import (
     case_to_toml,
     load_case,
 )
-from rotorsweep.errors import CaseError
 
 
 def sectioned_dict() -> dict[str, Any]:

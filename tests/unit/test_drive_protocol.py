@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from rotorsweep.case import case_from_dict
+from rotorsweep.rotor.case import case_from_dict
 
 
 @pytest.mark.parametrize("drive", [
@@ -18,7 +18,7 @@ from rotorsweep.case import case_from_dict
 ], ids=lambda d: d["kind"] + ("-ramp" if "ramp_time" in d else ""))
 def test_every_drive_kind_meets_the_protocol_its_flags_name(jeffcott, drive):
     """``prescribed`` and ``states`` pick the protocol the run calls; the law has what that protocol declares."""
-    from rotorsweep.drive import ControlledLaw, DriveLaw, PrescribedLaw, TorqueLaw, drive_from_case
+    from rotorsweep.rotor.drive import ControlledLaw, DriveLaw, PrescribedLaw, TorqueLaw, drive_from_case
 
     law = drive_from_case(case_from_dict(jeffcott().case(drive)), 0.01)
     assert isinstance(law, DriveLaw)

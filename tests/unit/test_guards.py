@@ -4,9 +4,10 @@ import pytest
 from rotors import PAPER_CASE as PAPER
 from rotors import paper
 
-from rotorsweep import cli, guards
-from rotorsweep.case import load_case
 from rotorsweep.errors import TooLarge
+from rotorsweep.rotor.case import load_case
+from rotorsweep.simulation import guards
+from rotorsweep.ui import cli
 
 GB = 1e9
 

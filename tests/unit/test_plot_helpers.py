@@ -9,7 +9,7 @@ from rotorsweep.errors import CaseError
 
 
 def test_local_maxima_are_the_peaks_of_the_signal():
-    from rotorsweep.plots import local_maxima
+    from rotorsweep.ui.plots import local_maxima
 
     t = np.linspace(0.0, 1.0, 1001)
     y = (1 + t) * np.sin(2 * np.pi * 5 * t)
@@ -19,7 +19,7 @@ def test_local_maxima_are_the_peaks_of_the_signal():
 
 
 def test_case_labels_name_only_the_keys_that_differ():
-    from rotorsweep.plots import case_labels, flatten
+    from rotorsweep.ui.plots import case_labels, flatten
 
     assert flatten({"a": {"b": 1}, "u": [{"m": 2.0}, {"m": 3.0}]}) == {"a.b": 1, "u.0.m": 2.0, "u.1.m": 3.0}
     cases = ['t = "x"\n[d]\ntorque = 0.1\nkind = "torque"\n', 't = "x"\n[d]\ntorque = 0.2\nkind = "torque"\n']
@@ -28,7 +28,7 @@ def test_case_labels_name_only_the_keys_that_differ():
 
 
 def test_centreline_of_a_circular_forward_mode_is_its_real_shape():
-    from rotorsweep.plots import centreline
+    from rotorsweep.ui.plots import centreline
 
     deflection = np.array([0.5, 1.0, -0.3])
     shape = np.zeros(12, dtype=complex)
@@ -37,7 +37,7 @@ def test_centreline_of_a_circular_forward_mode_is_its_real_shape():
 
 
 def test_parse_window_errors_name_the_parameter():
-    from rotorsweep.plots import parse_window
+    from rotorsweep.ui.plots import parse_window
 
     assert [parse_window(text) for text in ("1.5:2", ":2", "3:")] == [(1.5, 2.0), (None, 2.0), (3.0, None)]
     for bad in ("2", "a:b", "2:1"):

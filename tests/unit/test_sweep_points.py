@@ -5,10 +5,10 @@ from pathlib import Path
 import pytest
 from rotors import tiny_rotor
 
-from rotorsweep import study, sweep
-from rotorsweep.case import case_from_dict, key_unit
 from rotorsweep.errors import CaseError
-from rotorsweep.runup import run_case
+from rotorsweep.rotor.case import case_from_dict, key_unit
+from rotorsweep.simulation.runup import run_case
+from rotorsweep.studies import study, sweep
 
 # --- study definition (no runs) ---------------------------------------------------------------
 

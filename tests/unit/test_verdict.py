@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from rotorsweep.verdict import Passage, PassageTracker, judge, passages_within_reach, steady_balance
+from rotorsweep.analysis.verdict import Passage, PassageTracker, judge, passages_within_reach, steady_balance
 
 
 def test_a_critical_in_reach_but_never_reached_has_no_peak():

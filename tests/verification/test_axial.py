@@ -21,15 +21,15 @@ from checks import (
 from rotors import free_rotor, small_rotor
 from scipy.optimize import least_squares
 
-from rotorsweep.case import case_from_dict
-from rotorsweep.drive import ConstantTorque, PrescribedSpeed, SpinLoad
-from rotorsweep.dynamics import reduce
+from rotorsweep.analysis.dynamics import reduce
+from rotorsweep.analysis.reduction import modal_basis, undamped_modes
+from rotorsweep.analysis.response import whirl_balance
+from rotorsweep.analysis.transient import HELD, RunupProblem
 from rotorsweep.errors import CaseError
-from rotorsweep.fem import PHI, THETA, U, V, dof
-from rotorsweep.model import build_model
-from rotorsweep.reduction import modal_basis, undamped_modes
-from rotorsweep.response import whirl_balance
-from rotorsweep.transient import HELD, RunupProblem
+from rotorsweep.rotor.case import case_from_dict
+from rotorsweep.rotor.drive import ConstantTorque, PrescribedSpeed, SpinLoad
+from rotorsweep.rotor.fem import PHI, THETA, U, V, dof
+from rotorsweep.rotor.model import build_model
 
 DENSITY, MODULUS = 2700.0, 70e9
 

@@ -8,15 +8,15 @@ import pytest
 from rotors import flexible_rotor, tiny_rotor
 from scipy.optimize import brentq
 
-from rotorsweep import harmonic, modal, reduction
-from rotorsweep.case import case_from_dict
-from rotorsweep.drive import ConstantTorque, PrescribedSpeed, SpinLoad
-from rotorsweep.dynamics import reduce
-from rotorsweep.model import build_model
-from rotorsweep.reduction import modal_basis
-from rotorsweep.response import steady_whirl
-from rotorsweep.runup import run_case
-from rotorsweep.transient import RunupProblem, integrate
+from rotorsweep.analysis import harmonic, modal, reduction
+from rotorsweep.analysis.dynamics import reduce
+from rotorsweep.analysis.reduction import modal_basis
+from rotorsweep.analysis.response import steady_whirl
+from rotorsweep.analysis.transient import RunupProblem, integrate
+from rotorsweep.rotor.case import case_from_dict
+from rotorsweep.rotor.drive import ConstantTorque, PrescribedSpeed, SpinLoad
+from rotorsweep.rotor.model import build_model
+from rotorsweep.simulation.runup import run_case
 
 SPEEDS = [0.0, 100.0, 250.0, 400.0]  # rad/s
 

@@ -12,9 +12,9 @@ import numpy as np
 import pytest
 from rotors import read_result
 
-from rotorsweep.case import case_from_dict
-from rotorsweep.model import build_model
-from rotorsweep.runup import run_case
+from rotorsweep.rotor.case import case_from_dict
+from rotorsweep.rotor.model import build_model
+from rotorsweep.simulation.runup import run_case
 
 
 def rigid_run(jeffcott, tmp_path, drive: dict, duration: float = 2.0, name: str = "run.h5", **run):

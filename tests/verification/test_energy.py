@@ -11,10 +11,10 @@ import pytest
 from checks import conservation_drift
 from rotors import free_rotor
 
-from rotorsweep.case import case_from_dict
-from rotorsweep.dynamics import reduce
-from rotorsweep.model import build_model
-from rotorsweep.reduction import modal_basis
+from rotorsweep.analysis.dynamics import reduce
+from rotorsweep.analysis.reduction import modal_basis
+from rotorsweep.rotor.case import case_from_dict
+from rotorsweep.rotor.model import build_model
 
 # --- energy conservation and the energy ledger in time ------------------------------------------
 

@@ -12,7 +12,11 @@ import pytest
 from checks import RNG_SEED, TERMS, isolate, lagrange_by_finite_differences, lagrange_error, random_rotor_state
 from rotors import small_rotor
 
-from rotorsweep.drive import (
+from rotorsweep.analysis.dynamics import reduce
+from rotorsweep.analysis.kernels import unbalance_kinematics
+from rotorsweep.analysis.reduction import modal_basis
+from rotorsweep.analysis.transient import HELD, RunupProblem
+from rotorsweep.rotor.drive import (
     ConstantTorque,
     ControlledSpeed,
     InductionMotor,
@@ -22,11 +26,7 @@ from rotorsweep.drive import (
     SpinLoad,
     TorqueCurve,
 )
-from rotorsweep.dynamics import reduce
-from rotorsweep.fem import PHI, THETA, U, V, dof
-from rotorsweep.kernels import unbalance_kinematics
-from rotorsweep.reduction import modal_basis
-from rotorsweep.transient import HELD, RunupProblem
+from rotorsweep.rotor.fem import PHI, THETA, U, V, dof
 
 # --- the paper's rotations (eq 3) and the unbalance position (eqs 9-10), written out ----------
 

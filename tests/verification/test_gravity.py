@@ -12,18 +12,18 @@ import pytest
 from checks import RNG_SEED, isolate, lagrange_by_finite_differences, random_rotor_state
 from rotors import flexible_rotor, small_rotor
 
-from rotorsweep.case import case_from_dict
-from rotorsweep.drive import ConstantTorque, PrescribedSpeed, SpinLoad
-from rotorsweep.dynamics import reduce
+from rotorsweep.analysis.dynamics import reduce
+from rotorsweep.analysis.modal import modal_analysis
+from rotorsweep.analysis.reduction import modal_basis
+from rotorsweep.analysis.statics import about_equilibrium, static_sag, stretching_tangent
+from rotorsweep.analysis.transient import HELD, RunupProblem, integrate
 from rotorsweep.errors import CaseError
-from rotorsweep.fem import DOFS_PER_NODE, PHI, U, V, dof
-from rotorsweep.modal import modal_analysis
-from rotorsweep.model import build_model
-from rotorsweep.plan import choose_formulation
-from rotorsweep.reduction import modal_basis
-from rotorsweep.runup import run_case
-from rotorsweep.statics import about_equilibrium, static_sag, stretching_tangent
-from rotorsweep.transient import HELD, RunupProblem, integrate
+from rotorsweep.rotor.case import case_from_dict
+from rotorsweep.rotor.drive import ConstantTorque, PrescribedSpeed, SpinLoad
+from rotorsweep.rotor.fem import DOFS_PER_NODE, PHI, U, V, dof
+from rotorsweep.rotor.model import build_model
+from rotorsweep.simulation.plan import choose_formulation
+from rotorsweep.simulation.runup import run_case
 
 G = 9.81
 
@@ -289,7 +289,7 @@ def test_modes_about_the_sag():
 def test_response_is_linearised_about_the_sag():
     """``rotorsweep response``: at order 2 gravity changes nothing; at order 4 the criticals rise with the
     tangent stiffness and the nonlinear whirl is declined with a note."""
-    from rotorsweep.response_io import compute_response
+    from rotorsweep.simulation.response_io import compute_response
 
     case = flexible_rotor(order=2, disk=False, drive={"kind": "torque", "torque": 0.1})
     case["response"] = {"max_speed": 400.0, "points": 40, "nonlinear": True}
@@ -311,7 +311,7 @@ def test_the_kernel_without_gravity_takes_the_operators_but_the_gravity_ones():
     ``weight`` and ``gravity``, and gives what ``equations_of_motion`` gives with them empty."""
     import inspect
 
-    from rotorsweep.kernels import KernelOperators, equations_of_motion, equations_without_gravity
+    from rotorsweep.analysis.kernels import KernelOperators, equations_of_motion, equations_without_gravity
 
     parameters = list(inspect.signature(equations_without_gravity.py_func).parameters)
     assert tuple(parameters[4:]) == KernelOperators._fields[:-2] and KernelOperators._fields[-2:] == ("weight", "gravity")

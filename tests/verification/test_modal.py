@@ -5,9 +5,9 @@ import pytest
 from rotors import PAPER_CASE as PAPER
 from rotors import TABLE3
 
-from rotorsweep import modal
-from rotorsweep.case import case_from_dict, load_case
-from rotorsweep.model import build_model, section_properties
+from rotorsweep.analysis import modal
+from rotorsweep.rotor.case import case_from_dict, load_case
+from rotorsweep.rotor.model import build_model, section_properties
 
 STEEL = {"density": 7800.0, "youngs_modulus": 2e11}
 

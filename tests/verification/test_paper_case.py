@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 from rotors import PAPER_CASE as PAPER
 
-from rotorsweep.case import load_case
-from rotorsweep.model import build_model
-from rotorsweep.runup import run_case
+from rotorsweep.rotor.case import load_case
+from rotorsweep.rotor.model import build_model
+from rotorsweep.simulation.runup import run_case
 
 # --- 10. the paper case on a short run -----------------------------------------------------------
 
@@ -17,7 +17,7 @@ from rotorsweep.runup import run_case
 def test_paper_case_passes_the_first_two_critical_speeds_in_8_s(tmp_path):
     """cases/paper_table2.toml, run.duration = 8: 166 and 304 rad/s passed, each peak above its critical
     and below the next; the passages at the rigid rotor's times (T/J t) within 1 %."""
-    from rotorsweep.modal import critical_speeds
+    from rotorsweep.analysis.modal import critical_speeds
 
     case = load_case(PAPER, ["run.duration=8"])
     summary = run_case(case, tmp_path / "paper.h5")
@@ -38,7 +38,7 @@ def test_paper_case_passes_the_first_two_critical_speeds_in_8_s(tmp_path):
 
 def test_run_critical_speeds_equal_the_modes_command(tmp_path):
     """The run file's critical speeds (found on a modal basis) agree with `rotorsweep modes` (full model)."""
-    from rotorsweep.modal import critical_speeds
+    from rotorsweep.analysis.modal import critical_speeds
 
     case = load_case(PAPER, ["run.duration=25", "run.output_rate=100"])
     run_case(case, tmp_path / "run.h5")

@@ -12,8 +12,7 @@ import numpy as np
 import pytest
 from rotors import PAPER_CASE
 
-from rotorsweep.case import case_from_dict, load_case
-from rotorsweep.harmonic import (
+from rotorsweep.analysis.harmonic import (
     orbit_axes,
     steady_response,
     tracked_1x,
@@ -21,9 +20,10 @@ from rotorsweep.harmonic import (
     unbalance_vector,
     unit_response,
 )
-from rotorsweep.model import build_model
-from rotorsweep.plan import choose_formulation
-from rotorsweep.reduction import complete_basis, completeness_error, undamped_modes
+from rotorsweep.analysis.reduction import complete_basis, completeness_error, undamped_modes
+from rotorsweep.rotor.case import case_from_dict, load_case
+from rotorsweep.rotor.model import build_model
+from rotorsweep.simulation.plan import choose_formulation
 
 PAPER_SPEEDS = np.linspace(20.0, 1500.0, 149)  # not on the residual table's speeds
 

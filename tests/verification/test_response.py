@@ -10,15 +10,15 @@ import pytest
 from rotors import PAPER_CASE, SOMMERFELD, jeffcott_response
 from scipy.optimize import brentq, minimize_scalar
 
-from rotorsweep.case import case_from_dict, load_case
-from rotorsweep.harmonic import orbit_axes, tracked_1x
-from rotorsweep.model import build_model
-from rotorsweep.response import steady_whirl
-from rotorsweep.response_io import (
+from rotorsweep.analysis.harmonic import orbit_axes, tracked_1x
+from rotorsweep.analysis.response import steady_whirl
+from rotorsweep.rotor.case import case_from_dict, load_case
+from rotorsweep.rotor.model import build_model
+from rotorsweep.simulation.response_io import (
     compute_response,
     summary,
 )
-from rotorsweep.runup import run_case
+from rotorsweep.simulation.runup import run_case
 
 
 def closed_form_peak(f, rotor):
@@ -272,7 +272,7 @@ def test_banded_solve_of_a_large_model_is_the_dense_solve(flexible):
     Within 1e-7 of the largest amplitude: both solves round to about ``cond(Z) eps``, and the 40-element
     shaft's stiffness makes ``cond(Z)`` up to 2e7 (measured difference 2e-9).
     """
-    from rotorsweep.harmonic import bandwidth, response_function, steady_response
+    from rotorsweep.analysis.harmonic import bandwidth, response_function, steady_response
 
     model = build_model(case_from_dict(flexible(elements=40, kyy=1.5e5, kxy=2e4, angle=0.3)))
     assert bandwidth(model.stiffness, model.damping, model.gyroscopic, model.mass) == 7

@@ -5,16 +5,16 @@ import numpy as np
 import pytest
 from rotors import PAPER_CASE
 
-from rotorsweep.case import load_case
-from rotorsweep.harmonic import orbit_axes, tracked_1x
-from rotorsweep.model import build_model
-from rotorsweep.response import steady_whirl
-from rotorsweep.response_io import (
+from rotorsweep.analysis.harmonic import orbit_axes, tracked_1x
+from rotorsweep.analysis.response import steady_whirl
+from rotorsweep.rotor.case import load_case
+from rotorsweep.rotor.model import build_model
+from rotorsweep.simulation.response_io import (
     compute_response,
     summary,
     write_response,
 )
-from rotorsweep.runup import run_case
+from rotorsweep.simulation.runup import run_case
 
 # --- nonlinear steady whirl (order 4) ------------------------------------------------------------
 

@@ -8,12 +8,12 @@ import numpy as np
 import pytest
 from rotors import SOMMERFELD
 
-from rotorsweep.case import case_from_dict
-from rotorsweep.fem import U, V, dof
-from rotorsweep.modal import campbell, modes_below
-from rotorsweep.model import build_model
-from rotorsweep.plan import choose_formulation
-from rotorsweep.reduction import modal_basis
+from rotorsweep.analysis.modal import campbell, modes_below
+from rotorsweep.analysis.reduction import modal_basis
+from rotorsweep.rotor.case import case_from_dict
+from rotorsweep.rotor.fem import U, V, dof
+from rotorsweep.rotor.model import build_model
+from rotorsweep.simulation.plan import choose_formulation
 
 # --- 3. constant speed: the steady orbit is the harmonic unbalance response -------------------
 
@@ -74,7 +74,7 @@ def test_constant_speed_orbit_is_the_harmonic_unbalance_response(simulate, flexi
 
 
 def test_overdamped_modes_are_not_critical_speeds(jeffcott):
-    from rotorsweep.modal import critical_speeds
+    from rotorsweep.analysis.modal import critical_speeds
 
     rotor = jeffcott(**SOMMERFELD)
     case = case_from_dict(rotor.case({"kind": "torque", "torque": 0.006, "initial_speed": 20.0}, {"duration": 1.0}))

@@ -8,13 +8,13 @@ import numpy as np
 import pytest
 from rotors import PAPER_CASE, read_result
 
-from rotorsweep.case import case_from_dict, load_case
-from rotorsweep.drive import SpinLoad
-from rotorsweep.dynamics import reduce
-from rotorsweep.model import build_model
-from rotorsweep.reduction import modal_basis
-from rotorsweep.runup import run_case
-from rotorsweep.transient import HELD, RunupProblem, integrate
+from rotorsweep.analysis.dynamics import reduce
+from rotorsweep.analysis.reduction import modal_basis
+from rotorsweep.analysis.transient import HELD, RunupProblem, integrate
+from rotorsweep.rotor.case import case_from_dict, load_case
+from rotorsweep.rotor.drive import SpinLoad
+from rotorsweep.rotor.model import build_model
+from rotorsweep.simulation.runup import run_case
 
 
 def test_a_drive_below_the_coulomb_load_never_starts(tmp_path):

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from rotors import A1, A2, AN, NATURAL, RATE, peak, ramp, whirl
 
-from rotorsweep.waterfall import (
+from rotorsweep.simulation.waterfall import (
     amplitude_spectrum,
     band_windows,
     waterfall,

@@ -1,0 +1,734 @@
+"""Steady synchronous (1X) unbalance response on a speed grid, its resistive torque, and what they predict.
+
+Everything here works on a :class:`~rotorsweep.rotor.model.RotorModel` and plain arrays or functions of
+the spin speed; the case is translated by :mod:`rotorsweep.simulation.response_io`.
+
+*Response.*  At a constant spin speed ``W`` the linear rotor whirls as ``x = Re(X e^{i psi})`` with
+``Z(W) X = W^2 F`` (``harmonic.steady_response``, from eqs 9-10 and the order-2 energies); the
+complex amplitudes carry the forward and the backward part of every orbit, so anisotropic and
+cross-coupled bearings are exact.  Bearing ``b`` puts ``Re(F_b e^{i psi})`` on the shaft with
+``F_b = -(K_b + i W C_b) X_b`` (N), ``X_b`` the (u, v) amplitudes at its node.
+
+*Resistive torque.*  Over one revolution of the steady whirl the lateral energy returns to its
+value, so the drive must supply exactly what the bearing dampers and the circulatory (skew)
+part of the stiffness take out: with ``<Re(a e^{i psi}) Re(b e^{i psi})> = Re(a conj(b))/2``,
+
+    P_diss = <x_d' (C x_d + K_skew x)> = W^2/2 X^H C X + W/2 Im(X^H K_skew X),   T_res = P_diss / W,
+
+``K_skew = (K - K')/2``.  For the Jeffcott rotor (circular orbit of radius A, total damping c)
+this is ``c W A^2`` (docs/verification.md, sect. 5).  A constant drive torque below
+``max T_res + T_load`` near a critical speed meets ``T_res + T_load`` on its rising flank: a
+stable equilibrium, where the run-up is captured (the Sommerfeld effect).
+
+*API 684 figures.*  Per critical speed and node: the peak of the major semi-axis, the half-power
+speeds ``N_1 < N_c < N_2`` where it is ``peak / sqrt(2)``, the amplification factor
+``AF = N_c / (N_2 - N_1)`` and the separation margin ``100 |N_c - N_op| / N_op`` (%).  The speed
+axis is split between critical speeds at their geometric means (as in ``verdict``); each part
+is a critical's *resonance region*.
+
+*Nonlinear steady whirl* (order 4): the 1X harmonic balance of Lagrange's equations (eq 31) at
+constant speed, continued in the speed by pseudo-arclength through the folds of the hardening
+resonance (:func:`whirl_balance`, :func:`trace_whirl`); the mean of the spin equation over a
+revolution is the torque that holds the whirl.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..rotor.fem import U, V, dof, nodal
+from ..rotor.model import Bearings, RotorModel
+from .harmonic import orbit_axes, response_function, translation_axes, unit_response
+from .reduction import modal_basis
+from .verdict import SteadyBalance, steady_balance
+
+REFINE_HALF_WIDTH = 3.0
+"""The grid is refined within +- this many ``zeta omega`` of every critical speed ..."""
+REFINE_POINTS = 61
+"""... with this many equally spaced speeds (steps of 0.1 zeta omega: the half-power band has 20)."""
+HALF_POWER = 2.0**-0.5
+PARABOLA_STEPS = 3
+PARABOLA_SHRINK = 8.0
+ROOT_STEPS = 8
+
+
+SpeedFunction = Callable[[np.ndarray], np.ndarray]
+"""A function of spin speeds (k, p) rad/s giving one value per speed; row k is the k-th search (e.g. node)."""
+
+
+def speed_grid(base: np.ndarray, criticals: np.ndarray, damping_ratios: np.ndarray) -> np.ndarray:
+    """``base`` speeds (rad/s) and ``REFINE_POINTS`` within ``+-3 zeta omega`` of each critical, sorted, unique.
+
+    Refinement points outside ``(0, max(base)]`` are dropped.
+    """
+    base = np.asarray(base, dtype=float)
+    top = base.max()
+    extra = [
+        w * (1.0 + REFINE_HALF_WIDTH * zeta * np.linspace(-1.0, 1.0, REFINE_POINTS))
+        for w, zeta in zip(np.atleast_1d(criticals), np.atleast_1d(damping_ratios))
+    ]
+    speeds = np.concatenate([base, *extra, np.atleast_1d(criticals)])
+    return np.unique(speeds[(speeds > 0) & (speeds <= top)])
+
+
+def bearing_forces(bearings: Bearings, speeds: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """Complex 1X forces ``-(K_b + i W C_b) X_b`` (N) of the bearings on the shaft, (n_speeds, bearings, 2)."""
+    at = np.stack([x[:, dof(bearings.node, U)], x[:, dof(bearings.node, V)]], axis=-1)  # (speeds, bearings, 2)
+    w = np.asarray(speeds, dtype=float)[:, None, None, None]
+    stiffness, damping = bearings.at(w[:, 0, 0, 0])  # the coefficients at each speed: (speeds, bearings, 2, 2)
+    impedance = stiffness + 1j * w * damping
+    return -np.einsum("sbij,sbj->sbi", impedance, at)
+
+
+def resistive_torque(model: RotorModel, speeds: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """``T_res = W/2 X^H C X + 1/2 Im(X^H K_skew X)`` (N m) of the steady whirls ``x`` (n_speeds, n_dofs) m."""
+    speeds = np.asarray(speeds, dtype=float)
+    if model.bearings.tabulated:  # the bearing coefficients at each speed
+        stiffness, damping = model.stiffness_and_damping_at(speeds)
+        skew = 0.5 * (stiffness - np.swapaxes(stiffness, 1, 2))
+        damped = np.einsum("si,sij,sj->s", np.conj(x), damping, x).real
+        circulatory = np.einsum("si,sij,sj->s", np.conj(x), skew, x).imag
+        return 0.5 * speeds * damped + 0.5 * circulatory
+    skew = 0.5 * (model.stiffness - model.stiffness.T)
+    damped = np.einsum("si,ij,sj->s", np.conj(x), model.damping, x).real
+    circulatory = np.einsum("si,ij,sj->s", np.conj(x), skew, x).imag
+    return 0.5 * speeds * damped + 0.5 * circulatory
+
+
+@dataclass(frozen=True)
+class SteadyWhirl:
+    """The linear 1X response on ``speed`` (n,) rad/s.
+
+    ``x`` (n, n_dofs) complex amplitudes (m, rad) of ``x = Re(X e^{i psi})``; ``bearing_force``
+    (n, bearings, 2) complex N, the x and y components; ``resistive_torque`` (n,) N m.
+    """
+
+    speed: np.ndarray
+    x: np.ndarray
+    bearing_force: np.ndarray
+    resistive_torque: np.ndarray
+
+    @property
+    def u(self) -> np.ndarray:
+        """Complex x deflection (n, nodes) m."""
+        return nodal(self.x, U)
+
+    @property
+    def v(self) -> np.ndarray:
+        """Complex y deflection (n, nodes) m."""
+        return nodal(self.x, V)
+
+    @property
+    def major(self) -> np.ndarray:
+        """Major semi-axis of every node's orbit (n, nodes) m."""
+        return orbit_axes(self.u, self.v)[0]
+
+    @property
+    def minor(self) -> np.ndarray:
+        """Minor semi-axis of every node's orbit (n, nodes) m."""
+        return orbit_axes(self.u, self.v)[1]
+
+    @property
+    def phase(self) -> np.ndarray:
+        """Phase (n, nodes) rad of the x deflection, ``u = |U| cos(psi + phase)`` (0: in phase with angle 0)."""
+        return np.angle(self.u)
+
+    @property
+    def bearing_load(self) -> np.ndarray:
+        """Major semi-axis of every bearing's 1X force (n, bearings) N."""
+        return orbit_axes(self.bearing_force[..., 0], self.bearing_force[..., 1])[0]
+
+
+def steady_whirl(model: RotorModel, speeds) -> SteadyWhirl:
+    """The linear 1X unbalance response of ``model`` at ``speeds`` (rad/s, > 0) on the full model."""
+    speeds = np.asarray(speeds, dtype=float)
+    x = response_function(model)(speeds)
+    return SteadyWhirl(speeds, x, bearing_forces(model.bearings, speeds, x), resistive_torque(model, speeds, x))
+
+
+def node_amplitudes(model: RotorModel, nodes: np.ndarray, basis: np.ndarray | None = None) -> SpeedFunction:
+    """``f(W)``: the major semi-axis (m) at ``nodes[k]`` (0-based) at the speeds ``W[k, :]`` (rad/s).
+
+    With ``basis`` (mass-normalised modes) the Galerkin response on it: what the peak searches use.
+    """
+    nodes = np.asarray(nodes, dtype=int)
+    response = response_function(model, basis)
+
+    def amplitude(speeds: np.ndarray) -> np.ndarray:
+        x = response(speeds.ravel()).reshape(*speeds.shape, -1)
+        u = np.take_along_axis(x, dof(nodes, U)[:, None, None], axis=2)[..., 0]
+        v = np.take_along_axis(x, dof(nodes, V)[:, None, None], axis=2)[..., 0]
+        return orbit_axes(u, v)[0]
+
+    return amplitude
+
+
+def resistive_torque_function(model: RotorModel) -> SpeedFunction:
+    """``T_res(W)`` (N m) at speeds of any shape (rad/s)."""
+    response = response_function(model)
+
+    def torque(speeds: np.ndarray) -> np.ndarray:
+        flat = np.ravel(speeds)
+        return resistive_torque(model, flat, response(flat)).reshape(np.shape(speeds))
+
+    return torque
+
+
+def parabola_vertex(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Abscissa of the vertex of the parabola through the points ``(x[..., j], y[..., j])``, j = 0, 1, 2.
+
+    Where the three points do not make a maximum (or coincide) the middle abscissa is returned.
+    """
+    with np.errstate(divide="ignore", invalid="ignore"):
+        left = (y[..., 1] - y[..., 0]) / (x[..., 1] - x[..., 0])
+        right = (y[..., 2] - y[..., 1]) / (x[..., 2] - x[..., 1])
+        curvature = (right - left) / (x[..., 2] - x[..., 0])
+        vertex = 0.5 * (x[..., 0] + x[..., 1]) - left / (2.0 * curvature)
+    return np.where(np.isfinite(vertex) & (curvature < 0), vertex, x[..., 1])
+
+
+def refine_maximum(f: SpeedFunction, low, middle, high) -> tuple[np.ndarray, np.ndarray]:
+    """Maximiser and maximum of ``f`` near the grid maxima ``middle[k]`` between their neighbours (rad/s).
+
+    Successive parabolas: the vertex of the parabola through three points becomes the middle of
+    three new ones ``PARABOLA_SHRINK`` times closer, ``PARABOLA_STEPS`` times (the grid step of
+    0.1 zeta omega near a critical falls to 2e-4 zeta omega; the peak error is of the order of
+    its cube).  The best point evaluated is returned, so the result is never below the grid's.
+    """
+    x = np.stack([np.asarray(low, float), np.asarray(middle, float), np.asarray(high, float)], axis=-1)
+    y = f(x)
+    best_x, best_y = x[:, 1].copy(), y[:, 1].copy()
+    half = 0.5 * (x[:, 2] - x[:, 0])
+    for _ in range(PARABOLA_STEPS):
+        centre = np.clip(parabola_vertex(x, y), x[:, 0] - half, x[:, 2] + half)
+        half = half / PARABOLA_SHRINK
+        x = centre[:, None] + half[:, None] * np.array([-1.0, 0.0, 1.0])
+        y = f(x)
+        better = y[:, 1] > best_y
+        best_x, best_y = np.where(better, x[:, 1], best_x), np.where(better, y[:, 1], best_y)
+    return best_x, best_y
+
+
+def find_crossing(g: SpeedFunction, low, high) -> np.ndarray:
+    """A root of ``g`` in every bracket ``[low[k], high[k]]`` whose ends have opposite signs (rad/s).
+
+    Regula falsi with the Illinois modification (superlinear: ``ROOT_STEPS`` steps reach rounding
+    error on the smooth crossings searched here); the bracket always holds the root.
+    """
+    a, b = np.array(low, dtype=float), np.array(high, dtype=float)
+    ga, gb = g(a[:, None])[:, 0], g(b[:, None])[:, 0]
+    last = np.zeros(a.shape, dtype=int)  # which end moved last: -1 a, +1 b
+    for _ in range(ROOT_STEPS):
+        with np.errstate(divide="ignore", invalid="ignore"):
+            c = (a * gb - b * ga) / (gb - ga)
+        c = np.where(np.isfinite(c) & (c >= np.minimum(a, b)) & (c <= np.maximum(a, b)), c, 0.5 * (a + b))
+        gc = g(c[:, None])[:, 0]
+        on_b = np.sign(gc) == np.sign(gb)
+        ga = np.where(on_b & (last == 1), 0.5 * ga, ga)
+        gb = np.where(~on_b & (last == -1), 0.5 * gb, gb)
+        b, gb = np.where(on_b, c, b), np.where(on_b, gc, gb)
+        a, ga = np.where(on_b, a, c), np.where(on_b, ga, gc)
+        last = np.where(on_b, 1, -1)
+    return np.where(np.abs(ga) < np.abs(gb), a, b)
+
+
+def resonance_edges(criticals: np.ndarray) -> np.ndarray:
+    """Bounds (rad/s) of the resonance regions: 0, the geometric means of neighbouring criticals, inf.
+
+    >>> resonance_edges([100.0, 400.0]).tolist()
+    [0.0, 200.0, inf]
+    """
+    criticals = np.asarray(criticals, dtype=float)
+    return np.concatenate([[0.0], np.sqrt(criticals[:-1] * criticals[1:]), [np.inf]])
+
+
+def _peak_brackets(speeds: np.ndarray, values: np.ndarray, inside: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Speed of the grid maximum of every column of ``values`` over the ``inside`` rows, between its neighbours.
+
+    A maximum on the region's edge is not refined (its bracket is the point itself).
+    """
+    rows = np.flatnonzero(inside)
+    best = rows[np.argmax(values[rows], axis=0)]
+    interior = (best > rows[0]) & (best < rows[-1])
+    low = np.where(interior, speeds[np.maximum(best - 1, 0)], speeds[best])
+    high = np.where(interior, speeds[np.minimum(best + 1, speeds.size - 1)], speeds[best])
+    return low, speeds[best], high
+
+
+def half_power_speeds(
+    speeds: np.ndarray,
+    major: np.ndarray,
+    inside: np.ndarray,
+    peak: np.ndarray,
+    amplitude: Callable,
+    exact: Callable | None = None,
+) -> np.ndarray:
+    """Speeds ``N_1, N_2`` (nodes, 2) rad/s either side of each node's peak where the major semi-axis is peak/sqrt(2).
+
+    ``major`` (n_speeds, nodes) m on the grid, ``peak`` (nodes,) m; ``amplitude(nodes)`` gives the
+    search function of :func:`node_amplitudes`, and ``exact(nodes)``, if given, the one that a
+    :func:`secant_step` polishes the crossings on.  NaN where the response does not fall that low
+    within the region ``inside`` (n_speeds,) bool.
+    """
+    rows = np.flatnonzero(inside)
+    below = major[rows] < HALF_POWER * peak
+    top = np.argmax(major[rows], axis=0)
+    result = np.full((major.shape[1], 2), np.nan)
+    for side in (0, 1):
+        nodes, low, high = [], [], []
+        for node in range(major.shape[1]):
+            candidates = np.flatnonzero(below[:, node])
+            candidates = candidates[candidates < top[node]] if side == 0 else candidates[candidates > top[node]]
+            if candidates.size:
+                j = candidates[-1] if side == 0 else candidates[0]
+                nodes.append(node)
+                pair = (rows[j], rows[j + 1]) if side == 0 else (rows[j - 1], rows[j])
+                low.append(speeds[pair[0]])
+                high.append(speeds[pair[1]])
+        if nodes:
+            level = HALF_POWER * peak[nodes]
+            search = amplitude(np.array(nodes))
+            result[nodes, side] = find_crossing(lambda w, s=search, h=level: s(w) - h[:, None], low, high)
+            if exact is not None:
+                result[nodes, side] = secant_step(exact(np.array(nodes)), result[nodes, side], level, low, high)
+    return result
+
+
+def secant_step(f: SpeedFunction, speed: np.ndarray, level: np.ndarray, low, high) -> np.ndarray:
+    """One secant step towards ``f(W) = level`` from ``speed`` (rad/s), on points ``1e-3`` of the bracket apart.
+
+    Polishes a crossing found on an approximation of ``f``: its error falls to about its square.
+    """
+    step = 1e-3 * (np.asarray(high) - np.asarray(low))
+    values = f(np.stack([speed - step, speed + step], axis=-1)) - np.asarray(level)[:, None]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        polished = speed - step * (values[:, 0] + values[:, 1]) / (values[:, 1] - values[:, 0])
+    return np.where(np.isfinite(polished), polished, speed)
+
+
+@dataclass(frozen=True)
+class Resonance:
+    """Figures of forward critical speed number ``index`` (1 = lowest) over its resonance region.
+
+    ``speed`` (rad/s) and ``damping_ratio`` (1) of the critical; ``low``, ``high`` (rad/s) the region;
+    per node (0-based arrays): ``peak_speed`` N_c (rad/s), ``peak_amplitude`` (m, major semi-axis),
+    ``half_power`` (nodes, 2) N_1, N_2 (rad/s, NaN if not reached in the region).  The steady
+    resistive torque peaks at ``resistive_torque_peak`` (N m) at ``resistive_torque_peak_speed``;
+    ``pass_torque`` (N m) is the largest ``T_res + T_load`` over the region up to the top of the
+    critical's band ``speed (1 + band)``, the least constant drive torque that passes it
+    quasi-statically (a run passes a critical when it covers its band).  Above the band, the
+    damping's ``c W |X|^2`` grows again with speed; that is no longer this critical's resistance.
+    """
+
+    index: int
+    speed: float
+    damping_ratio: float
+    low: float
+    high: float
+    peak_speed: np.ndarray
+    peak_amplitude: np.ndarray
+    half_power: np.ndarray
+    resistive_torque_peak: float
+    resistive_torque_peak_speed: float
+    pass_torque: float
+
+    @property
+    def amplification_factor(self) -> np.ndarray:
+        """``AF = N_c / (N_2 - N_1)`` per node (1), half-power method of API 684."""
+        return self.peak_speed / (self.half_power[:, 1] - self.half_power[:, 0])
+
+    @property
+    def peak_node(self) -> int:
+        """Node (0-based) with the largest peak in the region."""
+        return int(np.argmax(self.peak_amplitude))
+
+    def separation_margin(self, operating_speed: float | None) -> float:
+        """``100 |N_c - N_op| / N_op`` (%) at the peak node; NaN without an operating speed (rad/s)."""
+        if operating_speed is None:
+            return float("nan")
+        return 100.0 * abs(self.peak_speed[self.peak_node] - operating_speed) / operating_speed
+
+
+def resonances(
+    model: RotorModel,
+    whirl: SteadyWhirl,
+    criticals: np.ndarray,
+    damping_ratios: np.ndarray,
+    load_torque: SpeedFunction,
+    band: float,
+    basis: np.ndarray | None = None,
+) -> list[Resonance]:
+    """The :class:`Resonance` of every forward critical speed (rad/s, each one a speed of ``whirl``);
+    ``band`` (1) is the relative half-width of a critical's band, as the run's verdict takes it.
+
+    The per-node peaks and half-power speeds are searched on the Galerkin response on ``basis``
+    (mass-normalised modes; the full model if None), a solve of its size per speed and node
+    instead of the model's; the peaks are then evaluated on the full model.
+    """
+    edges = resonance_edges(criticals)
+    speeds, major = whirl.speed, whirl.major
+    torque = resistive_torque_function(model)
+    found = []
+    for k, (critical, zeta) in enumerate(zip(criticals, damping_ratios)):
+        inside = (speeds >= edges[k]) & (speeds <= edges[k + 1])  # holds the critical itself (speed_grid)
+        nodes = np.arange(major.shape[1])
+        peak_speed = refine_maximum(node_amplitudes(model, nodes, basis), *_peak_brackets(speeds, major, inside))[0]
+        peak = node_amplitudes(model, nodes)(peak_speed[:, None])[:, 0]
+        half = half_power_speeds(speeds, major, inside, peak, lambda n: node_amplitudes(model, n, basis),
+                                 lambda n: node_amplitudes(model, n))
+        hump = inside & (speeds <= critical * (1 + band))
+        brackets = _peak_brackets(speeds, whirl.resistive_torque[:, None], hump)
+        torque_speed, torque_peak = refine_maximum(torque, *brackets)
+        resisting = whirl.resistive_torque + load_torque(speeds)
+        brackets = _peak_brackets(speeds, resisting[:, None], hump)
+        pass_torque = refine_maximum(lambda w: torque(w) + load_torque(w), *brackets)[1]
+        found.append(
+            Resonance(
+                index=k + 1, speed=float(critical), damping_ratio=float(zeta),
+                low=float(speeds[inside].min()), high=float(speeds[inside].max()),
+                peak_speed=peak_speed, peak_amplitude=peak, half_power=half,
+                resistive_torque_peak=float(torque_peak[0]), resistive_torque_peak_speed=float(torque_speed[0]),
+                pass_torque=float(pass_torque[0]),
+            )
+        )
+    return found
+
+
+@dataclass(frozen=True)
+class Prediction:
+    """What the steady torque balance predicts for a run-up.
+
+    ``outcome`` "passed" or "captured"; ``captured_index`` the forward critical (1 = lowest; 0
+    when passed) and ``captured_speed`` (rad/s, NaN when passed) the stable equilibrium W*.
+    """
+
+    outcome: str
+    captured_index: int = 0
+    captured_speed: float = float("nan")
+
+
+def predict(
+    speeds: np.ndarray,
+    net_on_grid: np.ndarray,
+    net_torque: SpeedFunction,
+    criticals: np.ndarray,
+    within_reach: np.ndarray,
+    start_speed: float,
+) -> Prediction:
+    """Capture at the lowest stable equilibrium of ``J W' = net_torque(W)`` above ``start_speed`` (rad/s).
+
+    ``net_torque(W) = T_drive(W) - T_load(W) - T_res(W)`` (N m), ``net_on_grid`` its values on
+    ``speeds`` (rad/s).  Rising from ``start_speed`` the spin stops where the net torque first
+    falls to zero (a crossing from + to -, stable: a little faster decelerates); if that speed W*
+    lies in the resonance region of a critical speed ``within_reach`` (bool per forward
+    critical), the run-up is captured there, else it passed.  The crossing found on the grid is
+    refined by :func:`find_crossing`.
+    """
+    speeds = np.asarray(speeds, dtype=float)
+    above = speeds > start_speed
+    points = np.concatenate([[start_speed], speeds[above]])
+    net = np.concatenate([net_torque(np.array([start_speed])), np.asarray(net_on_grid)[above]])
+    falling = np.flatnonzero(net <= 0.0)
+    if not falling.size:
+        return Prediction("passed")
+    k = int(falling[0])
+    if k == 0:
+        speed = float(start_speed)
+    else:
+        speed = float(find_crossing(net_torque, points[k - 1 : k], points[k : k + 1])[0])
+    region = int(np.searchsorted(resonance_edges(criticals), speed, side="right")) - 1
+    if region < len(criticals) and within_reach[region]:
+        return Prediction("captured", region + 1, speed)
+    return Prediction("passed")
+
+
+def capture_unbalance_scale(
+    speeds: np.ndarray,
+    resistive: np.ndarray,
+    spare_torque: np.ndarray,
+    criticals: np.ndarray,
+    start_speed: float,
+) -> np.ndarray:
+    """Per forward critical, the factor on every unbalance at which the drive just meets ``T_res + T_load``.
+
+    ``T_res`` (N m, on ``speeds`` rad/s) grows with the square of the unbalance in the linear
+    model, so in critical K's region the curves touch when ``s^2 = min (T_drive - T_load) / T_res``
+    (``spare_torque`` = T_drive - T_load, N m); any larger unbalance has a stable equilibrium
+    there.  0 where the drive cannot overcome the load, NaN for a region without grid speeds
+    above ``start_speed``.  A lower critical with a smaller factor captures the rotor first.
+    """
+    edges = resonance_edges(criticals)
+    scale = np.full(len(criticals), np.nan)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = np.where(resistive > 0, spare_torque / resistive, np.inf)
+    ratio = np.where(spare_torque <= 0, 0.0, ratio)
+    for k in range(len(criticals)):
+        inside = (speeds >= max(edges[k], start_speed)) & (speeds <= edges[k + 1])
+        if inside.any():
+            scale[k] = np.sqrt(ratio[inside].min())
+    return scale
+
+
+# --- nonlinear steady whirl (model.order = 4) ----------------------------------------------------
+
+HARMONIC_SAMPLES = 12
+"""Samples per revolution of the 1X harmonic balance: exact for the cubic terms (their 3X does not alias)."""
+NEWTON_TOLERANCE = 1e-10
+"""Newton stops when the correction is below this fraction of the orbit (and of the speed)."""
+NEWTON_STEPS = 12
+
+
+def isotropic_bearings(bearings: Bearings) -> bool:
+    """Whether every bearing's stiffness and damping are of the rotation-invariant form ``[[a, b], [-b, a]]``."""
+    def invariant(m: np.ndarray) -> np.ndarray:
+        return np.isclose(m[:, 0, 0], m[:, 1, 1]) & np.isclose(m[:, 0, 1], -m[:, 1, 0])
+
+    tables = (bearings.stiffness_table, bearings.damping_table) if bearings.tabulated else ()
+    return all(bool(np.all(invariant(m.reshape(-1, 2, 2)))) for m in (bearings.stiffness, bearings.damping, *tables))
+
+
+def whirl_balance(dynamics, speed: float, modal: np.ndarray) -> tuple[np.ndarray, float]:
+    """1X harmonic balance of the lateral equations of motion at the constant spin ``speed`` (rad/s).
+
+    The modal coordinates whirl as ``eta = Re(H e^{i psi})``, ``psi = W t``, ``psi_dd = 0``; the
+    residual ``r = M(q) q_dd - f(q, q_d)`` of Lagrange's equations (eq 31, ``RotorDynamics``) is
+    sampled at ``HARMONIC_SAMPLES`` spin angles over a revolution.  Returns the 1X part
+    ``(2/N) sum_k r_lat(psi_k) e^{-i psi_k}`` of its lateral rows (zero on a steady whirl) and the
+    mean of its spin row: the torque (N m) that holds the speed, the nonlinear ``T_res``.
+    """
+    r = dynamics.size
+    angles = 2.0 * np.pi * np.arange(HARMONIC_SAMPLES) / HARMONIC_SAMPLES
+    rotation = np.exp(1j * angles)
+    lateral = np.zeros(r, dtype=complex)
+    torque = 0.0
+    for psi, turn in zip(angles, rotation):
+        eta = np.real(modal * turn)
+        q = np.append(eta, psi)
+        qd = np.append(np.real(1j * speed * modal * turn), speed)
+        qdd = np.append(-speed**2 * eta, 0.0)
+        m, f = dynamics.mass_and_forces(q, qd)
+        residual = m @ qdd - f
+        lateral += residual[:r] * np.conj(turn)
+        torque += residual[r]
+    return 2.0 * lateral / HARMONIC_SAMPLES, torque / HARMONIC_SAMPLES
+
+
+@dataclass(frozen=True)
+class WhirlBranch:
+    """A branch of steady synchronous whirls of the nonlinear rotor, in the order continuation found them.
+
+    ``speed`` (m,) rad/s; ``modal`` (m, r) complex amplitudes of the kept modes; ``resistive_torque``
+    (m,) N m, the mean torque that holds each whirl; ``stable`` (m,) bool by the fold rule (stable
+    where the branch starts off resonance, changing at every fold); ``folds`` the indices where the
+    speed turns back.
+    """
+
+    speed: np.ndarray
+    modal: np.ndarray
+    resistive_torque: np.ndarray
+    stable: np.ndarray
+    folds: np.ndarray
+
+    @property
+    def fold_speeds(self) -> np.ndarray:
+        """Speeds (rad/s) of the folds: on a hardening resonance the jump-down speed of a rising
+        spin is the highest, the jump-up speed of a falling spin the lowest."""
+        return self.speed[self.folds]
+
+
+def _real(modal: np.ndarray) -> np.ndarray:
+    return np.concatenate([modal.real, modal.imag])
+
+
+def _complex(y: np.ndarray) -> np.ndarray:
+    half = y.size // 2
+    return y[:half] + 1j * y[half:]
+
+
+def trace_whirl(dynamics, start: float, stop: float, initial: np.ndarray, amplitude_scale: float,
+                step: float = 0.01, max_step: float = 0.1, max_points: int = 4000) -> WhirlBranch:
+    """Pseudo-arclength continuation of :func:`whirl_balance` in the speed from ``start`` to ``stop`` (rad/s).
+
+    Unknowns ``z = (Re H, Im H, W)``, scaled by ``amplitude_scale`` (m, the size of the resonant
+    whirl, e.g. the linear one at the critical speed) and by ``start``;
+    the tangent is the null vector of the Jacobian ``[dR/dH dR/dW]`` (forward differences), the
+    predictor a ``step`` along it, the corrector chord iterations (that Jacobian) on ``R = 0`` and
+    ``t . (z - z_p) = 0``, with the step grown 1.5 x after each converged step (up to ``max_step``)
+    and halved after a failure.  It goes through the folds of a hardening resonance, where ``dW/ds``
+    changes sign.
+    """
+    scale = np.append(np.full(2 * initial.size, amplitude_scale), start)
+
+    def residual(z: np.ndarray) -> np.ndarray:
+        x = z * scale
+        return _real(whirl_balance(dynamics, x[-1], _complex(x[:-1]))[0]) / scale[0]
+
+    def jacobian(z: np.ndarray, base: np.ndarray) -> np.ndarray:
+        h = 1e-7
+        return np.column_stack([(residual(z + h * e) - base) / h for e in np.eye(z.size)])
+
+    def newton(z: np.ndarray, jac: np.ndarray | None, tangent: np.ndarray | None, anchor: np.ndarray):
+        """Chord iterations with the Jacobian ``jac`` of the step's start (Newton's if None); a fixed speed
+        without ``tangent``."""
+        for _ in range(NEWTON_STEPS):
+            res = residual(z)
+            current = jacobian(z, res) if jac is None else jac
+            system = current[:, :-1] if tangent is None else np.vstack([current, tangent])
+            if tangent is None:
+                delta = np.append(np.linalg.solve(system, -res), 0.0)
+            else:
+                delta = np.linalg.solve(system, -np.append(res, tangent @ (z - anchor)))
+            z = z + delta
+            if np.abs(delta).max() < NEWTON_TOLERANCE * max(1.0, np.abs(z[:-1]).max()):
+                return z, True
+        return z, False
+
+    z0 = np.append(_real(initial) / scale[0], 1.0)
+    z, converged = newton(z0, None, None, z0)
+    if not converged:
+        raise ValueError(f"no steady whirl found at {start:g} rad/s")
+    points, tangent = [z], None
+    while len(points) < max_points and z[-1] * start < stop:
+        jac = jacobian(z, residual(z))
+        null = np.linalg.svd(jac)[2][-1]
+        if tangent is None:
+            null = null if null[-1] > 0 else -null
+        else:
+            null = null if null @ tangent > 0 else -null
+        for _ in range(20):
+            guess = z + step * null
+            candidate, converged = newton(guess, jac, null, guess)
+            if not converged:
+                candidate, converged = newton(guess, None, null, guess)
+            if converged:
+                break
+            step *= 0.5
+        else:
+            raise ValueError(f"continuation stalled at {z[-1] * start:g} rad/s")
+        z, tangent = candidate, null
+        points.append(z)
+        step = min(step * 1.5, max_step)
+    values = np.array(points) * scale
+    speeds, modal = values[:, -1], np.array([_complex(v[:-1]) for v in values])
+    turning = np.flatnonzero(np.sign(np.diff(speeds[1:])) != np.sign(np.diff(speeds[:-1]))) + 1
+    stable = (np.searchsorted(turning, np.arange(speeds.size), side="right") % 2) == 0
+    torque = np.array([whirl_balance(dynamics, w, h)[1] for w, h in zip(speeds, modal)])
+    return WhirlBranch(speeds, modal, torque, stable, turning)
+
+
+@dataclass(frozen=True)
+class NonlinearResonance:
+    """The nonlinear whirl branch through forward critical ``index`` and what a rising spin meets on it.
+
+    ``amplitude`` (m, nodes) m, the major semi-axes on the branch (kept modes plus the linear
+    share of the dropped ones); ``rising`` the leading points a slowly rising spin follows: up to
+    the first fold (where it jumps down), or the whole branch.  ``pass_torque`` (N m) is the
+    largest ``T_res + T_load`` on them.
+    """
+
+    index: int
+    branch: WhirlBranch
+    amplitude: np.ndarray
+    load_torque: np.ndarray
+
+    @property
+    def rising(self) -> slice:
+        return slice(0, int(self.branch.folds[0]) + 1 if self.branch.folds.size else self.branch.speed.size)
+
+    @property
+    def peak(self) -> tuple[float, float, int]:
+        """Largest major semi-axis (m) on the rising path, its speed (rad/s) and node (0-based)."""
+        on = self.amplitude[self.rising]
+        point, node = np.unravel_index(np.argmax(on), on.shape)
+        return float(on[point, node]), float(self.branch.speed[point]), int(node)
+
+    @property
+    def jump_down_speed(self) -> float:
+        """Speed (rad/s) where a rising spin leaves the upper branch (its highest fold); NaN without folds."""
+        return float(self.branch.fold_speeds.max()) if self.branch.folds.size else float("nan")
+
+    @property
+    def jump_up_speed(self) -> float:
+        """Speed (rad/s) where a falling spin jumps to the upper branch (its lowest fold); NaN without folds."""
+        return float(self.branch.fold_speeds.min()) if self.branch.folds.size else float("nan")
+
+    @property
+    def pass_torque(self) -> float:
+        return float(np.max((self.branch.resistive_torque + self.load_torque)[self.rising]))
+
+    def capture_speed(self, drive_torque: np.ndarray) -> float:
+        """First speed (rad/s) on the rising path where ``drive_torque`` (N m per point) meets ``T_res + T_load``.
+
+        Linear interpolation between branch points; NaN if the drive stays above.
+        """
+        speeds = self.branch.speed[self.rising]
+        net = (drive_torque - self.branch.resistive_torque - self.load_torque)[self.rising]
+        falling = np.flatnonzero(net <= 0.0)
+        if not falling.size:
+            return float("nan")
+        k = int(falling[0])
+        if k == 0:
+            return float(speeds[0])
+        return float(speeds[k - 1] + (speeds[k] - speeds[k - 1]) * net[k - 1] / (net[k - 1] - net[k]))
+
+
+def nonlinear_resonance(model: RotorModel, index: int, critical: float, stop: float, band: float,
+                        cutoff_ratio: float, load_torque: SpeedFunction) -> NonlinearResonance:
+    """The order-4 whirl branch through forward critical ``index`` (1-based) at ``critical`` rad/s.
+
+    It starts at ``(1 - band)`` times the critical speed from the linear Galerkin whirl and is
+    continued up to ``stop`` (rad/s), on the modes below ``cutoff_ratio`` times ``stop``, as a
+    run-up would keep them; ``load_torque`` (N m) is the case's load at speeds (rad/s).
+    """
+    # dynamics imports the compiled kernels (numba): only the nonlinear path needs them
+    from .dynamics import reduce
+
+    start = critical * (1.0 - band)
+    basis = modal_basis(model, cutoff_ratio * stop)
+    dynamics = reduce(model, basis)
+    to_modal = basis.T @ model.linear_mass()  # the basis is mass-normalised
+    ends = np.array([start, critical])
+    linear = to_modal @ (ends[:, None] ** 2 * unit_response(model, ends, basis)).T
+    branch = trace_whirl(dynamics, start, stop, linear[:, 0], float(np.abs(linear[:, 1]).max()))
+    w = branch.speed
+    dropped = w[:, None] ** 2 * (unit_response(model, w) - unit_response(model, w, basis))
+    amplitude = translation_axes(branch.modal @ basis.T + dropped)
+    return NonlinearResonance(index, branch, amplitude, load_torque(w))
+
+
+# --- the steady balance ahead of a run that ends near a critical speed ---------------------------
+
+BALANCE_POINTS = 201
+"""Speeds of the linear resistive torque from a run's final speed to the top of its critical's band."""
+
+
+def balance_ahead(model: RotorModel, index: int, critical: float, speed: float, band: float, cutoff_ratio: float,
+                  drive_torque: SpeedFunction, load_torque: SpeedFunction) -> SteadyBalance:
+    """The steady balance from ``speed`` to ``critical (1 + band)`` (rad/s) ahead of a spin near ``critical``.
+
+    ``T_res`` is the order-4 whirl branch's on its rising path where the model is of order 4 on
+    constant isotropic bearings without gravity (the linear one there is too low to tell a held spin from a
+    creeping one), else the linear steady response's (of ``model`` as given: linearised about the
+    sag under gravity).  ``drive_torque`` and ``load_torque`` (N m) are functions of
+    speeds (rad/s).
+    """
+    top = critical * (1.0 + band)
+    if model.order == 4 and isotropic_bearings(model.bearings) and model.gravity is None and not model.bearings.tabulated:
+        try:
+            resonance = nonlinear_resonance(model, index, critical, top, band, cutoff_ratio, load_torque)
+        except ValueError:  # no branch traced: weighed against the linear resistance below
+            resonance = None
+        if resonance is not None:
+            rising = resonance.rising  # beyond its end (a fold) a rising spin drops to the low branch and passes
+            w = resonance.branch.speed[rising]
+            held = (resonance.branch.resistive_torque + resonance.load_torque)[rising]
+            ahead = w >= speed
+            if np.count_nonzero(ahead) >= 2:
+                net = drive_torque(w[ahead]) - held[ahead]
+                return steady_balance(index, w[ahead], net, model.spin_inertia, "nonlinear")
+    w = np.linspace(speed, top, BALANCE_POINTS)
+    net = drive_torque(w) - load_torque(w) - resistive_torque_function(model)(w)
+    return steady_balance(index, w, net, model.spin_inertia, "linear")

@@ -1,0 +1,148 @@
+"""What a run-up needs before its file exists: model, drive, reach, critical speeds, formulation.
+
+``method = "auto"`` integrates the Galerkin projection on the undamped modes at rest below
+``cutoff_ratio`` (1.5) times the highest nominal spin speed of the run — counted at rest and at
+that speed, where gyroscopic coupling has lowered the backward whirls — with the explicit DOP853.
+The discarded modes lie above every excitation frequency (the unbalance force turns at the
+spin speed) and respond to it quasi-statically; their share is added back to every reported
+response by residual flexibility at the current spin speed (``reduction``), and more modes are
+kept until the steady response so corrected is complete within ``run.completeness_tolerance``
+across the run's speeds.  Removing them removes the stiffness that would otherwise hold the
+explicit steps at their stability limit (docs/performance.md).  ``method = "full"`` integrates
+every finite-element DOF with the implicit Radau method.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..analysis.dynamics import RotorDynamics, reduce, rigid_spin
+from ..analysis.modal import CriticalSpeeds, critical_speeds, modes_below
+from ..analysis.reduction import ResidualResponse, complete_basis, modal_basis
+from ..analysis.statics import linearised, static_equilibrium, static_sag
+from ..analysis.transient import RunupProblem, integrate
+from ..analysis.verdict import Passage, passages_within_reach
+from ..rotor.case import Case
+from ..rotor.drive import DriveLaw, SpinLoad, drive_from_case, load_from_case
+from ..rotor.model import RotorModel, build_model
+
+CRITICAL_BASIS_RATIO = 5.0  # critical speeds of a run are found on the modes below this x the search speed
+CRITICAL_BASIS_MODES = 24  # ... and on this many modes at least
+RESIDUAL_RANGE = 1.05  # the residual table reaches this x the top nominal speed
+NOMINAL_SAMPLES = 2000  # samples of the rigid rotor's speed over the run (reach and phases)
+
+
+@dataclass(frozen=True)
+class Formulation:
+    """How the run is integrated: ``method`` (modal | full), ``integrator`` and the kept modes.
+
+    ``residual`` adds the dropped modes' share to the response (None for the full model),
+    ``completeness`` is the largest relative error of the corrected steady response (1).
+    ``rate_scale`` (rad/s) turns the displacement tolerance into the rates' tolerance: the modal
+    cutoff, or for the full model the top nominal speed.  Under gravity ``rest`` is the static
+    equilibrium on the integrated coordinates, where the run starts, and ``static_residual``
+    (n_dofs,) the full model's sag minus the kept modes' (m, rad), added to every reported
+    response like the dropped modes' share of the unbalance response (None without).
+    """
+
+    method: str
+    integrator: str
+    cutoff: float | None  # rad/s; None for the full model
+    dynamics: RotorDynamics
+    rate_scale: float
+    residual: ResidualResponse | None = None
+    completeness: float = 0.0
+    rest: np.ndarray | None = None
+    static_residual: np.ndarray | None = None
+
+
+def choose_formulation(
+    case: Case, model: RotorModel, speed_range: tuple[float, float], campbell_basis: np.ndarray | None = None,
+    sag: np.ndarray | None = None,
+) -> Formulation:
+    """Resolve ``run.method`` and ``run.integrator`` (``auto``) for this case; see the module docstring.
+
+    ``speed_range`` (rad/s) is the lowest and highest nominal spin speed of the run.  The modal
+    cutoff also counts the modes below it at the top speed (on ``campbell_basis`` if given), so a
+    backward whirl that gyroscopic coupling brings below the cutoff is kept.  Under gravity ``sag``
+    is the full model's static deflection: the modes and the residual are those of the model
+    linearised about it, the kept modes must hold it too, and the run starts from the equilibrium.
+    """
+    method = "modal" if case.run.method == "auto" else case.run.method
+    integrator = case.run.integrator
+    if integrator == "auto":
+        integrator = "DOP853" if method == "modal" else "Radau"
+    held = sag is not None and bool(np.any(sag))
+    low, top = speed_range
+    if method != "modal":
+        full = reduce(model, modal_basis(model, None))
+        rest = static_equilibrium(full, start=sag) if held else None
+        return Formulation(method, integrator, None, full, top or 1.0, rest=rest)
+    linear = linearised(model, sag) if held else model
+    cutoff = case.run.cutoff_ratio * max(top, 1.0)
+    spinning = modes_below(linear, cutoff, top, campbell_basis)
+    reduced = complete_basis(
+        linear, cutoff, min(low, 0.0), RESIDUAL_RANGE * top + 1.0, case.run.completeness_tolerance,
+        min_modes=max(2, spinning), sag=sag if held else None,
+    )
+    dyn = reduce(model, reduced.basis)
+    if not held:
+        return Formulation(method, integrator, cutoff, dyn, cutoff, reduced.residual, reduced.completeness)
+    rest = static_equilibrium(dyn, start=reduced.basis.T @ (linear.linear_mass() @ sag))  # mass-normalised modes
+    return Formulation(method, integrator, cutoff, dyn, cutoff, reduced.residual, reduced.completeness, rest,
+                       sag - dyn.lateral(rest))
+
+
+def nominal_speed(model: RotorModel, law: DriveLaw, load: SpinLoad, trip_time: float | None,
+                  duration: float, compiled: bool = True) -> tuple[np.ndarray, np.ndarray]:
+    """Times (s) and spin speeds (rad/s) of the rigid rotor (no vibration) under the same drive and load.
+
+    The same problem as the run-up on no lateral coordinates: stick, trip and controller included.
+    ``compiled=False`` takes the numpy statement of the equations (no compiled kernel to load).
+    """
+    rigid = RunupProblem(rigid_spin(model), law, load, trip_time, compiled)
+    chunks = list(integrate(rigid, duration, NOMINAL_SAMPLES / duration, duration, 1e-9, 1e-9, "DOP853"))
+    return np.concatenate([c.t for c in chunks]), np.concatenate([c.y[rigid.speed_index] for c in chunks])
+
+
+@dataclass(frozen=True)
+class RunPlan:
+    """What a run-up needs before its file exists: the steps of :func:`plan_run`, in order.
+
+    ``times`` (s) and ``nominal`` (rad/s): the rigid rotor's speed; ``criticals``: the linear model's
+    critical speeds up to beyond the run's reach (about the static sag under gravity); ``passages``:
+    those the verdict judges; ``sag``: the static deflection under gravity (n_dofs,), None without.
+    """
+
+    model: RotorModel
+    law: DriveLaw
+    load: SpinLoad
+    times: np.ndarray
+    nominal: np.ndarray
+    criticals: CriticalSpeeds
+    passages: list[Passage]
+    formulation: Formulation
+    sag: np.ndarray | None = None
+
+
+def plan_run(case: Case) -> RunPlan:
+    """Model, drive and load, nominal speed, critical speeds and passages, formulation."""
+    model = build_model(case)
+    sag = None if model.gravity is None else static_sag(model)
+    linear = model if sag is None else linearised(model, sag)
+    law = drive_from_case(case, model.spin_inertia)
+    load = load_from_case(case)
+    duration, trip = case.run.duration, case.drive.trip_time
+    times, nominal = nominal_speed(model, law, load, trip, duration)
+    top, low = float(nominal.max()), float(nominal.min())
+    search = 1.25 * top * (1 + case.verdict.band) + 1.0
+    # on the modes below CRITICAL_BASIS_RATIO x the search speed: independent of the mesh size
+    # (docs/performance.md: accuracy and cost against the full eigenproblem)
+    basis = modal_basis(linear, CRITICAL_BASIS_RATIO * search, min_modes=CRITICAL_BASIS_MODES)
+    found = critical_speeds(linear, max_speed=search, basis=basis)
+    phases = (trip,) if trip is not None and trip < duration else ()
+    passages = passages_within_reach(found.forward, times, nominal, phases)
+    formulation = choose_formulation(case, model, (low, top), basis, sag)
+    return RunPlan(model, law, load, times, nominal, found, passages, formulation, sag)

@@ -1,0 +1,1 @@
+"""Many runs of one case: the study toolkit, parameter sweeps, stability boundaries, their executors."""
