@@ -48,7 +48,7 @@ def unit_response(model: RotorModel, speeds, basis: np.ndarray | None = None) ->
 
     With ``basis`` (n_dofs, r) the response of the Galerkin projection on it, mapped back.  The
     dense statement; :func:`response_function` is the same with the operators assembled once and
-    banded solves for large models, and ``tests/test_response.py`` holds the two together.
+    banded solves for large models, and ``tests/verification/test_response.py`` holds the two together.
     """
     z = dynamic_stiffness(model, speeds)
     force = unbalance_vector(model)

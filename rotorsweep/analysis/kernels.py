@@ -3,7 +3,7 @@
 ``RotorDynamics.mass_and_forces`` is the readable numpy statement of Lagrange's equations
 (docs/model.md, sect. 6); ``equations_of_motion`` below evaluates the same sums point by
 point in one compiled call, which is what makes a 30 s run-up take seconds instead of
-minutes (docs/performance.md).  ``tests/test_dynamics.py`` checks that both agree to
+minutes (docs/performance.md).  ``tests/verification/test_equations_of_motion.py`` checks that both agree to
 rounding.  ``unbalance_kinematics`` is the single implementation of the exact point-mass
 kinematics of eqs 9-10, used by both paths and by the energy ledger.
 """
