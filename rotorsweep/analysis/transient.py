@@ -175,7 +175,7 @@ class RunupProblem:
     def _kernel(self) -> Callable:
         if not self.compiled:
             return self._reference_kernel
-        from .. import kernels  # numba loads with the first compiled run
+        from . import kernels  # numba loads with the first compiled run
 
         if self.dynamics.bearing_speeds.size:
             return kernels.equations_of_motion_tabulated
