@@ -288,7 +288,8 @@ def main() -> None:
           + ", ".join(f"{e:.2f}" for e in edges) + " rad/s")
     print(f"ROSS model: {ross['ndof']} DOFs, mass {ross['mass']:.6f} kg; hand-written unbalance force vs "
           f"ROSS unbalance_force_over_time: max rel. diff {ross['force_check']:.1e}")
-    print(f"warm-up, not in the table: rotorsweep 0.05 s run {rs_warmup:.2f} s; ROSS model build {ross['build']:.2f} s, "
+    print(f"warm-up, not in the table: rotorsweep 0.05 s run {rs_warmup:.2f} s; "
+          f"ROSS model build {ross['build']:.2f} s, "
           f"first run_time_response ({WARMUP_STEPS} steps, numba compilation) {ross['warmup']:.2f} s\n")
 
     base = rows[0][3]

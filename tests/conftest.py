@@ -5,8 +5,8 @@ from __future__ import annotations
 import sys
 
 import pytest
-from rotors import Jeffcott, RunResult, flexible_rotor, harmonic_fit, read_result
 
+from rotors import Jeffcott, RunResult, flexible_rotor, harmonic_fit, read_result
 from rotorsweep.rotor.case import case_from_dict
 from rotorsweep.simulation.runup import run_case
 

@@ -4,9 +4,15 @@ import csv
 import sys
 
 rows = list(csv.DictReader(open(sys.argv[1])))
-cols = list(rows[0]); keys = cols[1:cols.index("outcome")]
+cols = list(rows[0])
+keys = cols[1:cols.index("outcome")]
 peaks = [c for c in cols if c.startswith("peak_")]
-mm = lambda s: f"{float(s) * 1e3:.3f}" if s else "-"
+
+
+def mm(s):
+    return f"{float(s) * 1e3:.3f}" if s else "-"
+
+
 print(*keys, "outcome", "final_rad_s", "captured(K@rad/s)", *(p[:-2] + "_mm" for p in peaks), "wall_s", sep="\t")
 for r in rows:
     cap = f"{r['captured_index']}@{float(r['captured_speed_rad_s']):.1f}" if r["captured_speed_rad_s"] else "-"

@@ -87,7 +87,8 @@ class RotorDynamics:
     def unbalance_positions(self, q: np.ndarray) -> np.ndarray:
         """``(x, y)`` (m) of each unbalance mass, (n_u, 2, samples) for states in columns (eqs 9-10).
 
-        ``r_u = (u, v, 0) + eps d``, ``d = R_x(phi) R_y(theta) R_z(psi + alpha) e_x`` (``kernels.unbalance_kinematics``).
+        ``r_u = (u, v, 0) + eps d``, ``d = R_x(phi) R_y(theta) R_z(psi + alpha) e_x``
+        (``kernels.unbalance_kinematics``).
         """
         local = np.einsum("iab,bn->ian", self.unbalance_map, q)
         u, v, ph, th = local[:, 0], local[:, 1], local[:, 2], local[:, 3]
@@ -342,5 +343,6 @@ def rigid_spin(model: RotorModel) -> RotorDynamics:
     mass = dyn.mass_constant.copy()
     mass[-1, -1] = model.spin_inertia
     none = slice(0, 0)
-    return replace(dyn, mass_constant=mass, unbalance_map=dyn.unbalance_map[none], unbalance_mass=dyn.unbalance_mass[none],
+    return replace(dyn, mass_constant=mass, unbalance_map=dyn.unbalance_map[none],
+                   unbalance_mass=dyn.unbalance_mass[none],
                    unbalance_eccentricity=dyn.unbalance_eccentricity[none], unbalance_angle=dyn.unbalance_angle[none])

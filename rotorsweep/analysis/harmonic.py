@@ -150,7 +150,8 @@ def response_function(model: RotorModel, basis: np.ndarray | None = None):
             i, t = interpolation_weights(model.bearings.speeds, w)
             t = t[:, None, None]
             dk, dc = changes
-            z = z + (1.0 - t) * (dk[i] + 1j * w[:, None, None] * dc[i]) + t * (dk[i + 1] + 1j * w[:, None, None] * dc[i + 1])
+            jw = 1j * w[:, None, None]
+            z = z + (1.0 - t) * (dk[i] + jw * dc[i]) + t * (dk[i + 1] + jw * dc[i + 1])
         return z
 
     if banded:

@@ -337,7 +337,8 @@ def critical_speeds(
     ``eps max|lambda|^2 / Omega`` (3e-10 relative at the paper rotor's first one).  A branch
     crossing twice within one grid interval would be missed.  Crossings of modes with damping
     ratio >= 1/sqrt(2) (``RESONANT_DAMPING``) are dropped: such a mode has no resonance peak, and
-    the gyroscopic moment gives overdamped modes a small imaginary part that crosses 1X near rest.  Cost: one batched eigen-solve of
+    the gyroscopic moment gives overdamped modes a small imaginary part that crosses 1X near rest.
+    Cost: one batched eigen-solve of
     ``points`` matrices plus about six single eigen-solves per critical speed.
     """
     if not (np.isfinite(max_speed) and max_speed > 0) or points < 2:

@@ -52,7 +52,8 @@ def undamped_modes(model: RotorModel) -> tuple[np.ndarray, np.ndarray]:
 def whole_pairs(frequencies: np.ndarray, count: int) -> int:
     """``count`` raised so that no degenerate pair (the two planes of an isotropic rotor) is split."""
     count = min(count, frequencies.size)
-    while count < frequencies.size and frequencies[count] - frequencies[count - 1] <= PAIR_TOLERANCE * frequencies[count]:
+    while count < frequencies.size and (frequencies[count] - frequencies[count - 1]
+                                        <= PAIR_TOLERANCE * frequencies[count]):
         count += 1
     return count
 

@@ -716,7 +716,8 @@ def balance_ahead(model: RotorModel, index: int, critical: float, speed: float, 
     speeds (rad/s).
     """
     top = critical * (1.0 + band)
-    if model.order == 4 and isotropic_bearings(model.bearings) and model.gravity is None and not model.bearings.tabulated:
+    circular = isotropic_bearings(model.bearings) and not model.bearings.tabulated and model.gravity is None
+    if model.order == 4 and circular:
         try:
             resonance = nonlinear_resonance(model, index, critical, top, band, cutoff_ratio, load_torque)
         except ValueError:  # no branch traced: weighed against the linear resistance below

@@ -244,7 +244,8 @@ class RunupProblem:
             qdd = np.append(etadd, prescribed_acceleration)
             torque = float(m[-1] @ qdd - f[-1] + load)
         dissipated = self.dynamics.dissipation_power(q, qd, float(qdd[-1]))
-        return np.concatenate((qd, qdd, (torque * qd[-1], load * qd[-1], dissipated), np.zeros(y.size - 2 * q.size - 3)))
+        drive_states = np.zeros(y.size - 2 * q.size - 3)
+        return np.concatenate((qd, qdd, (torque * qd[-1], load * qd[-1], dissipated), drive_states))
 
     def absolute_tolerance(self, atol: float, basis_scale: float, frequency: float) -> np.ndarray:
         """Per-component ``atol``: ``atol`` (m) on displacements, scaled to modal coordinates and rates."""

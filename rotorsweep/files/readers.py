@@ -24,7 +24,8 @@ from .h5io import as_array, read_string_attr
 _SERIES = {"spin/angle": ("time",), "spin/speed": ("time",)}
 _RESPONSE = {f"response/{name}": ("time", "node") for name in DOFNAMES}
 _CAMPBELL = {f"campbell/{name}": ("speed", "mode") for name in ("frequency", "damping_ratio", "whirl")}
-_CRITICALS = {f"critical_speeds/{name}": ("critical",) for name in ("speed", "whirl", "damping_ratio", "rest_frequency")}
+_CRITICALS = {f"critical_speeds/{name}": ("critical",)
+              for name in ("speed", "whirl", "damping_ratio", "rest_frequency")}
 LAYOUTS: dict[str, dict[str, tuple[str | int, ...]]] = {
     "run": {"time": ("time",), "nodes/z": ("node",), **_SERIES, **_RESPONSE},
     "modes": {"natural_frequencies": ("mode",), "nodes/z": ("node",), "campbell/speed": ("speed",), **_CAMPBELL,

@@ -75,7 +75,9 @@ def hermite(xi: np.ndarray, length: float | np.ndarray) -> tuple[np.ndarray, np.
     n = np.concatenate(
         [1 - 3 * x**2 + 2 * x**3, (x - 2 * x**2 + x**3) * le, 3 * x**2 - 2 * x**3, (x**3 - x**2) * le], axis=-1
     )
-    dn = np.concatenate([(-6 * x + 6 * x**2) / le, 1 - 4 * x + 3 * x**2, (6 * x - 6 * x**2) / le, 3 * x**2 - 2 * x], axis=-1)
+    dn = np.concatenate(
+        [(-6 * x + 6 * x**2) / le, 1 - 4 * x + 3 * x**2, (6 * x - 6 * x**2) / le, 3 * x**2 - 2 * x], axis=-1
+    )
     d2n = np.concatenate([(-6 + 12 * x) / le**2, (-4 + 6 * x) / le, (6 - 12 * x) / le**2, (6 * x - 2) / le], axis=-1)
     return n, dn, d2n
 

@@ -97,7 +97,8 @@ def run_needs(case: Case, nodes: int) -> list[Need]:
              f"{rate} ({samples:.3g} samples of {nodes} nodes)"),
     ]
     if run.method == "full":
-        needs.append(Need("RAM", FULL_STATE_MATRICES * (2 * dofs) ** 2 * DOUBLE, f'{elements} with run.method = "full"'))
+        full = FULL_STATE_MATRICES * (2 * dofs) ** 2 * DOUBLE
+        needs.append(Need("RAM", full, f'{elements} with run.method = "full"'))
     return needs
 
 

@@ -187,7 +187,8 @@ def nonlinear_response(case: Case, model: RotorModel, criticals: np.ndarray, top
         return NonlinearResult("model.order = 2: the response is linear; no nonlinear branches", [], None)
     if case.model.gravity is not None:
         return NonlinearResult(
-            "model.gravity: the whirl about the sag is not circular, only the linear response about it is given", [], None
+            "model.gravity: the whirl about the sag is not circular, only the linear response about it is given",
+            [], None,
         )
     if model.bearings.tabulated:
         return NonlinearResult(

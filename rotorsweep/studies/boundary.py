@@ -256,7 +256,8 @@ def build_boundary(
     values = [lo.values[0][1] for lo, _ in ends]
     bad = next((v for v in values if not is_number(v)), None)
     if bad is not None:
-        raise InputError("vary", f"{variation.key}={value_text(bad, compact=True)}", "a boundary needs numbers to fit against")
+        given = f"{variation.key}={value_text(bad, compact=True)}"
+        raise InputError("vary", given, "a boundary needs numbers to fit against")
     quasi_static = tuple(quasi_static_threshold(lo.case, critical, key) for lo, _ in ends)
     return BoundaryStudy(
         base, data, critical, variation.key, variation.texts, tuple(map(float, values)), key, low, high, tol,
@@ -390,7 +391,8 @@ def describe(result: BoundaryResult) -> list[str]:
         if search.status == "ok":
             low, high = search.bracket
             above = f" ({(high / quasi - 1) * 100:+.1f} %)" if math.isfinite(quasi) and quasi > 0 else ""
-            lines.append(f"{head}{study.search_key} threshold {high:.6g} {unit} (in ({low:.6g}, {high:.6g}]){slow}{above}")
+            bracket = f"(in ({low:.6g}, {high:.6g}])"
+            lines.append(f"{head}{study.search_key} threshold {high:.6g} {unit} {bracket}{slow}{above}")
         else:
             lines.append(head + search.status + slow)
     linear, cubic = result.fits()

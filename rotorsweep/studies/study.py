@@ -157,7 +157,8 @@ def unique_files(points: Sequence[Point]) -> None:
     seen: dict[str, Point] = {}
     for point in points:
         if point.file in seen:
-            first, second = (", ".join(f"{k}={value_text(v, compact=True)}" for k, v in p.values) for p in (seen[point.file], point))
+            first, second = (", ".join(f"{k}={value_text(v, compact=True)}" for k, v in p.values)
+                             for p in (seen[point.file], point))
             raise CaseError(f"points {first} and {second} would share the file {point.file}: give distinct values")
         seen[point.file] = point
 

@@ -2,10 +2,11 @@
 
 A new command is a function decorated with :func:`command`, taking ``CaseArg`` and ``SetOption``
 parameters and calling :func:`load`; a :class:`CaseError` or :class:`OutputError` then exits
-with ``EXIT_INVALID`` (each naming a parameter of the core by its option, :data:`OPTIONS`), a :class:`SolverError` with ``EXIT_SOLVER`` and a failed write with
-``EXIT_OUTPUT``, each as one ``error: ...`` line on stderr (and, under ``--json``, a JSON
-object on stdout).  A command that writes checks its output path with
-:func:`~rotorsweep.files.h5io.check_output_file` (or ``check_output_dir``) before any work.
+with ``EXIT_INVALID`` (each naming a parameter of the core by its option, :data:`OPTIONS`), a
+:class:`SolverError` with ``EXIT_SOLVER`` and a failed write with ``EXIT_OUTPUT``, each as one
+``error: ...`` line on stderr (and, under ``--json``, a JSON object on stdout).  A command that
+writes checks its output path with :func:`~rotorsweep.files.h5io.check_output_file` (or
+``check_output_dir``) before any work.
 """
 
 from rotorsweep import interrupts
@@ -108,7 +109,8 @@ SetOption = Annotated[
 ]
 
 ForceOption = Annotated[
-    bool, typer.Option("--force", help="Start even when the estimated RAM, disk space or integration steps are too many.")
+    bool,
+    typer.Option("--force", help="Start even when the estimated RAM, disk space or integration steps are too many."),
 ]
 
 F = TypeVar("F", bound=Callable[..., object])
@@ -362,7 +364,10 @@ def waterfall(
 @command()
 def plot(
     files: Annotated[list[Path], typer.Argument(help="Result files (several overlay for time, spin, orbit).")],
-    kind: Annotated[str, typer.Option("--kind", help="time, spin, orbit, campbell, modes, waterfall, boundary, torque, bode or polar.")],
+    kind: Annotated[
+        str,
+        typer.Option("--kind", help="time, spin, orbit, campbell, modes, waterfall, boundary, torque, bode or polar."),
+    ],
     node: Annotated[int | None, typer.Option("--node", help="Node number, 1-based (default 1).")] = None,
     dof: Annotated[str | None, typer.Option("--dof", help="u, v, phi or theta (waterfall: also whirl).")] = None,
     rpm: Annotated[bool, typer.Option("--rpm", help="Speeds in rpm instead of rad/s.")] = False,

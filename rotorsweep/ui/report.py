@@ -126,7 +126,8 @@ def verdict_table(verdict: Verdict, title: str = "", all_columns: bool = False) 
     Narrow enough for an 80-column terminal; the ``title`` (user text) is shown as written, shortened.
     """
     columns = [c for c in VERDICT_COLUMNS if all_columns or not c.detail]
-    table = Table(title=Text(shorten(title)) if title else None, box=box.SIMPLE_HEAD, collapse_padding=True, pad_edge=False)
+    heading = Text(shorten(title)) if title else None
+    table = Table(title=heading, box=box.SIMPLE_HEAD, collapse_padding=True, pad_edge=False)
     for column in columns:
         table.add_column(f"{column.name}\n({column.unit})" if column.unit else column.name, justify="right")
     for k in range(verdict.criticals.size):

@@ -7,8 +7,8 @@ import h5py
 import numpy as np
 import pytest
 import tomli_w
-from rotors import runner
 
+from rotors import runner
 from rotorsweep.analysis.modal import critical_speeds
 from rotorsweep.rotor.case import case_from_dict
 from rotorsweep.rotor.model import build_model

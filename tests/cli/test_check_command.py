@@ -9,9 +9,9 @@ from typing import Any
 
 import pytest
 import tomli_w
+
 from rotors import PAPER_CASE as PAPER
 from rotors import ROOT, paper_dict, runner
-
 from rotorsweep import __version__
 from rotorsweep.errors import CaseError, SolverError
 from rotorsweep.rotor.case import case_from_dict, load_case

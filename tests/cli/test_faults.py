@@ -16,9 +16,9 @@ from pathlib import Path
 import h5py
 import pytest
 import tomli_w
+
 from rotors import PAPER_CASE as PAPER
 from rotors import read_csv, runner, tiny_rotor
-
 from rotorsweep.errors import OutputError, OutputWriteError
 from rotorsweep.files import h5io
 from rotorsweep.studies import executors

@@ -5,9 +5,9 @@ import sys
 
 import h5py
 import pytest
+
 from rotors import PAPER_CASE as PAPER
 from rotors import paper, runner
-
 from rotorsweep.simulation import guards
 from rotorsweep.simulation.plan import plan_run
 from rotorsweep.ui import cli

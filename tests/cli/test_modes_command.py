@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 import tomli_w
 import xarray as xr
-from rotors import PAPER_CASE as PAPER
-from rotors import TABLE3
 from typer.testing import CliRunner
 
+from rotors import PAPER_CASE as PAPER
+from rotors import TABLE3
 from rotorsweep.analysis import modal
 from rotorsweep.files.modes_io import read_modes, write_modes
 from rotorsweep.rotor.case import case_from_dict, case_to_dict, load_case

@@ -9,9 +9,9 @@ from pathlib import Path
 import h5py
 import numpy as np
 import pytest
+
 from rotors import PAPER_CASE as PAPER
 from rotors import runner
-
 from rotorsweep.analysis.modal import modal_analysis
 from rotorsweep.errors import CaseError
 from rotorsweep.files.h5io import atomic_h5, dataset, string_attr

@@ -5,8 +5,8 @@ import json
 import h5py
 import numpy as np
 import pytest
-from rotors import PAPER_CASE, jeffcott_response, runner
 
+from rotors import PAPER_CASE, jeffcott_response, runner
 from rotorsweep.rotor.case import case_from_dict
 from rotorsweep.simulation.response_io import (
     read_response,

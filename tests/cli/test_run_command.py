@@ -15,9 +15,9 @@ import numpy as np
 import pytest
 import tomli_w
 import xarray as xr
-from rotors import PAPER_CASE as PAPER
 from typer.testing import CliRunner
 
+from rotors import PAPER_CASE as PAPER
 from rotorsweep.analysis.transient import RunupProblem
 from rotorsweep.rotor.case import case_from_dict
 from rotorsweep.rotor.model import build_model

@@ -11,8 +11,8 @@ import h5py
 import pytest
 import tomli_w
 import xarray as xr
-from rotors import read_csv, runner, tiny_rotor
 
+from rotors import read_csv, runner, tiny_rotor
 from rotorsweep.errors import CaseError
 from rotorsweep.rotor.case import case_from_dict
 from rotorsweep.simulation.runup import run_case

@@ -5,8 +5,8 @@ from pathlib import Path
 import h5py
 import numpy as np
 import pytest
-from rotors import A1, peak, ramp, runner, whirl
 
+from rotors import A1, peak, ramp, runner, whirl
 from rotorsweep.errors import CaseError
 from rotorsweep.files.h5io import atomic_h5, string_attr
 from rotorsweep.files.results import RunWriter

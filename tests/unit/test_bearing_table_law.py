@@ -6,8 +6,8 @@ import re
 
 import numpy as np
 import pytest
-from rotors import tiny_rotor
 
+from rotors import tiny_rotor
 from rotorsweep.errors import CaseError
 from rotorsweep.rotor.case import case_from_dict
 from rotorsweep.rotor.model import build_model

@@ -5,9 +5,9 @@ from typing import Any
 import tomli_w
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+
 from rotors import PAPER_CASE as PAPER
 from rotors import paper_dict
-
 from rotorsweep.errors import CaseError, RotorsweepError
 from rotorsweep.rotor.case import (
     Case,

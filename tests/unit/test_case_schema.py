@@ -6,9 +6,9 @@ from typing import Any
 
 import pytest
 from pydantic import BaseModel, ValidationError
+
 from rotors import PAPER_CASE as PAPER
 from rotors import ROOT, paper_dict
-
 from rotorsweep.errors import CaseError
 from rotorsweep.rotor.case import (
     Case,

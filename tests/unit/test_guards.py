@@ -1,9 +1,9 @@
 """Guards before `run` and `modes`: the RAM, disk and effort estimates and the checks of the values."""
 
 import pytest
+
 from rotors import PAPER_CASE as PAPER
 from rotors import paper
-
 from rotorsweep.errors import TooLarge
 from rotorsweep.rotor.case import load_case
 from rotorsweep.simulation import guards

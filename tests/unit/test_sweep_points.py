@@ -3,8 +3,8 @@
 from pathlib import Path
 
 import pytest
-from rotors import tiny_rotor
 
+from rotors import tiny_rotor
 from rotorsweep.errors import CaseError
 from rotorsweep.rotor.case import case_from_dict, key_unit
 from rotorsweep.simulation.runup import run_case

@@ -10,6 +10,8 @@ import math
 
 import numpy as np
 import pytest
+from scipy.optimize import least_squares
+
 from checks import (
     RNG_SEED,
     conservation_drift,
@@ -19,8 +21,6 @@ from checks import (
     random_rotor_state,
 )
 from rotors import free_rotor, small_rotor
-from scipy.optimize import least_squares
-
 from rotorsweep.analysis.dynamics import reduce
 from rotorsweep.analysis.reduction import modal_basis, undamped_modes
 from rotorsweep.analysis.response import whirl_balance

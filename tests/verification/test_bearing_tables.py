@@ -5,9 +5,9 @@ from __future__ import annotations
 import h5py
 import numpy as np
 import pytest
-from rotors import flexible_rotor, tiny_rotor
 from scipy.optimize import brentq
 
+from rotors import flexible_rotor, tiny_rotor
 from rotorsweep.analysis import harmonic, modal, reduction
 from rotorsweep.analysis.dynamics import reduce
 from rotorsweep.analysis.reduction import modal_basis

@@ -10,8 +10,8 @@ import math
 import h5py
 import numpy as np
 import pytest
-from rotors import read_result
 
+from rotors import read_result
 from rotorsweep.rotor.case import case_from_dict
 from rotorsweep.rotor.model import build_model
 from rotorsweep.simulation.runup import run_case

@@ -8,9 +8,9 @@ import dataclasses
 
 import numpy as np
 import pytest
+
 from checks import conservation_drift
 from rotors import free_rotor
-
 from rotorsweep.analysis.dynamics import reduce
 from rotorsweep.analysis.reduction import modal_basis
 from rotorsweep.rotor.case import case_from_dict

@@ -9,9 +9,9 @@ import dataclasses
 
 import numpy as np
 import pytest
+
 from checks import RNG_SEED, TERMS, isolate, lagrange_by_finite_differences, lagrange_error, random_rotor_state
 from rotors import small_rotor
-
 from rotorsweep.analysis.dynamics import reduce
 from rotorsweep.analysis.kernels import unbalance_kinematics
 from rotorsweep.analysis.reduction import modal_basis

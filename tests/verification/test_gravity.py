@@ -9,9 +9,9 @@ import math
 import h5py
 import numpy as np
 import pytest
+
 from checks import RNG_SEED, isolate, lagrange_by_finite_differences, random_rotor_state
 from rotors import flexible_rotor, small_rotor
-
 from rotorsweep.analysis.dynamics import reduce
 from rotorsweep.analysis.modal import modal_analysis
 from rotorsweep.analysis.reduction import modal_basis

@@ -2,9 +2,9 @@
 
 import numpy as np
 import pytest
+
 from rotors import PAPER_CASE as PAPER
 from rotors import TABLE3
-
 from rotorsweep.analysis import modal
 from rotorsweep.rotor.case import case_from_dict, load_case
 from rotorsweep.rotor.model import build_model, section_properties

@@ -5,8 +5,8 @@ from __future__ import annotations
 import h5py
 import numpy as np
 import pytest
-from rotors import PAPER_CASE as PAPER
 
+from rotors import PAPER_CASE as PAPER
 from rotorsweep.rotor.case import load_case
 from rotorsweep.rotor.model import build_model
 from rotorsweep.simulation.runup import run_case

@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from rotors import SOMMERFELD
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq, minimize_scalar
+
+from rotors import SOMMERFELD
 
 # --- 4. accelerated passage of a Jeffcott rotor -----------------------------------------------
 

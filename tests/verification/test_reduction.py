@@ -10,8 +10,8 @@ from __future__ import annotations
 import h5py
 import numpy as np
 import pytest
-from rotors import PAPER_CASE
 
+from rotors import PAPER_CASE
 from rotorsweep.analysis.harmonic import (
     orbit_axes,
     steady_response,

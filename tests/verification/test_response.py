@@ -7,9 +7,9 @@ docs/verification.md, sect. 12, lists the measured numbers."""
 import h5py
 import numpy as np
 import pytest
-from rotors import PAPER_CASE, SOMMERFELD, jeffcott_response
 from scipy.optimize import brentq, minimize_scalar
 
+from rotors import PAPER_CASE, SOMMERFELD, jeffcott_response
 from rotorsweep.analysis.harmonic import orbit_axes, tracked_1x
 from rotorsweep.analysis.response import steady_whirl
 from rotorsweep.rotor.case import case_from_dict, load_case
@@ -137,8 +137,9 @@ def test_slow_passage_rule_against_the_run_given_time(jeffcott, simulate, fracti
     """Torque just below and above the pass torque, 6 s: both runs end creeping in the band and the
     tail-slope rule calls them ``captured``.  Weighed against the steady balance, 0.995 stays captured
     (the net torque reaches zero ahead) and 1.005 becomes ``slow``, with a margin of at least the
-    0.5 % of the pass torque it has at the peak of ``T_res``.  Given 6 s + 3 x its quasi-static time to pass, the slow one passes; the time it takes is
-    above the quasi-static estimate (the whirl lags behind the rising speed) by less than 1.6 x."""
+    0.5 % of the pass torque it has at the peak of ``T_res``.  Given 6 s + 3 x its quasi-static time
+    to pass, the slow one passes; the time it takes is above the quasi-static estimate (the whirl lags
+    behind the rising speed) by less than 1.6 x."""
     rotor = jeffcott(**SOMMERFELD)
     probe = rotor.case({"kind": "torque", "torque": 1.0, "initial_speed": 20.0}, {"duration": 4.0},
                        response={"max_speed": 3.0 * rotor.omega})

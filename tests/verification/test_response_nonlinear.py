@@ -3,8 +3,8 @@
 import h5py
 import numpy as np
 import pytest
-from rotors import PAPER_CASE
 
+from rotors import PAPER_CASE
 from rotorsweep.analysis.harmonic import orbit_axes, tracked_1x
 from rotorsweep.analysis.response import steady_whirl
 from rotorsweep.rotor.case import load_case

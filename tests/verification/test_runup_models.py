@@ -6,8 +6,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from rotors import SOMMERFELD
 
+from rotors import SOMMERFELD
 from rotorsweep.analysis.modal import campbell, modes_below
 from rotorsweep.analysis.reduction import modal_basis
 from rotorsweep.rotor.case import case_from_dict

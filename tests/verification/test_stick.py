@@ -6,8 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 import pytest
-from rotors import PAPER_CASE, read_result
 
+from rotors import PAPER_CASE, read_result
 from rotorsweep.analysis.dynamics import reduce
 from rotorsweep.analysis.reduction import modal_basis
 from rotorsweep.analysis.transient import HELD, RunupProblem, integrate

@@ -2,8 +2,8 @@
 
 import numpy as np
 import pytest
-from rotors import A1, A2, AN, NATURAL, RATE, peak, ramp, whirl
 
+from rotors import A1, A2, AN, NATURAL, RATE, peak, ramp, whirl
 from rotorsweep.simulation.waterfall import (
     amplitude_spectrum,
     band_windows,

@@ -63,6 +63,8 @@ def apply_overrides(data: Mapping[str, Any], overrides: Sequence[str]) -> dict[s
         key, sep, raw = text.partition("=")
         keys = [k.strip() for k in key.split(".")]
         if not sep or not all(keys):
-            raise InputError("overrides", repr(text), "expected KEY=VALUE with a dotted KEY, e.g. unbalance.0.mass=6e-3")
+            raise InputError(
+                "overrides", repr(text), "expected KEY=VALUE with a dotted KEY, e.g. unbalance.0.mass=6e-3"
+            )
         _set_path(result, keys, _parse_value(raw.strip()), text)
     return result
