@@ -308,7 +308,8 @@ def test_response_is_linearised_about_the_sag():
 
 def test_the_kernel_without_gravity_takes_the_operators_but_the_gravity_ones():
     """``equations_without_gravity`` (what a run without gravity calls) takes ``KernelOperators`` less
-    ``weight`` and ``gravity``, and gives what ``equations_of_motion`` gives with them empty."""
+    ``weight`` and ``gravity``, and gives what ``equations_of_motion`` gives with them empty (to an ulp:
+    the two entries are compiled apart, under fast-math)."""
     import inspect
 
     from rotorsweep.analysis.kernels import KernelOperators, equations_of_motion, equations_without_gravity
@@ -321,5 +322,6 @@ def test_the_kernel_without_gravity_takes_the_operators_but_the_gravity_ones():
     assert operators.weight.size == 0 and operators.gravity.size == 0
     q, qd = random_rotor_state(dyn, np.random.default_rng(RNG_SEED))
     y = np.concatenate([q, qd, np.zeros(3)])
-    np.testing.assert_array_equal(equations_without_gravity(y, 0.3, math.nan, 0.05, *operators[:-2]),
-                                  equations_of_motion(y, 0.3, math.nan, 0.05, *operators))
+    expected = equations_of_motion(y, 0.3, math.nan, 0.05, *operators)
+    np.testing.assert_allclose(equations_without_gravity(y, 0.3, math.nan, 0.05, *operators[:-2]), expected,
+                               rtol=1e-14, atol=1e-14 * np.abs(expected).max())
