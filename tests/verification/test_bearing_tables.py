@@ -209,15 +209,15 @@ def test_modal_run_converges_to_the_full_run(tmp_path, monkeypatch):
 
 def test_run_with_a_constant_table_is_the_constant_run(tmp_path):
     """The whole run-up through the table path (its own kernel, sampler, ledger) equals the constant run,
-    step for step, to rounding: the two kernels are compiled apart, and numba's fast-math may round
-    their sums differently by an ulp."""
+    step for step, to rounding: the two kernels are compiled apart, numba's fast-math may round their
+    sums differently by an ulp, and along the run such differences grow to about 1e-11 of the largest
+    value (measured on a fresh compile); 1e-9 is allowed, a thousandth of the run's rtol."""
     files = []
     for name, case in (("plain", tiny_rotor()), ("table", constant_table(tiny_rotor()))):
         run_case(case_from_dict(case), tmp_path / f"{name}.h5")
         files.append(h5py.File(tmp_path / f"{name}.h5"))
     plain, table = files
     assert plain.attrs["nfev"] == table.attrs["nfev"] and plain.attrs["modes_kept"] == table.attrs["modes_kept"]
-    for key in ("spin/speed", "response/u", "response/v", "energy/kinetic", "energy/dissipated"):
-        np.testing.assert_allclose(table[key][()], plain[key][()], rtol=1e-12, atol=1e-12 * np.abs(plain[key][()]).max())
-    for key in ("energy/potential", "bearing/force_x", "bearing/force_y"):
-        np.testing.assert_allclose(table[key][()], plain[key][()], rtol=1e-13, atol=1e-13 * np.abs(plain[key][()]).max())
+    for key in ("spin/speed", "response/u", "response/v", "energy/kinetic", "energy/dissipated",
+                "energy/potential", "bearing/force_x", "bearing/force_y"):
+        np.testing.assert_allclose(table[key][()], plain[key][()], rtol=1e-9, atol=1e-9 * np.abs(plain[key][()]).max())
