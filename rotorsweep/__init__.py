@@ -22,13 +22,27 @@ def use_single_threaded_blas() -> None:
         os.environ.setdefault(name, "1")
 
 
-def __getattr__(name: str):
-    """``open_run`` on first use, so that importing rotorsweep loads neither numpy nor xarray."""
-    if name == "open_run":
-        from .files.xarray_io import open_run
+PUBLIC = {
+    "load_case": "rotor.case",
+    "case_from_dict": "rotor.case",
+    "build_model": "rotor.model",
+    "plan_run": "simulation.plan",
+    "run_case": "simulation.runup",
+    "read_run": "files.results",
+    "open_run": "files.xarray_io",
+    "modal_analysis": "analysis.modal",
+    "compute_response": "simulation.response_io",
+}
+"""The public API: each name from the module that defines it, loaded on first use (the layout may move)."""
 
-        return open_run
+
+def __getattr__(name: str):
+    """A name of :data:`PUBLIC` on first use, so that importing rotorsweep loads neither numpy nor xarray."""
+    if name in PUBLIC:
+        from importlib import import_module
+
+        return getattr(import_module(f".{PUBLIC[name]}", __name__), name)
     raise AttributeError(f"module 'rotorsweep' has no attribute {name!r}")
 
 
-__all__ = ["__version__", "open_run", "use_single_threaded_blas"]
+__all__ = ["__version__", "use_single_threaded_blas", *PUBLIC]
