@@ -386,6 +386,25 @@ def _write_nonlinear(group: h5py.Group, nonlinear: NonlinearResult) -> None:
 
 
 @dataclass(frozen=True)
+class WhirlBranchFile:
+    """An order-4 whirl branch read back: critical ``index``, its points' speeds (rad/s), ``T_res`` (N m), stability."""
+
+    index: int
+    speed: np.ndarray
+    resistive_torque: np.ndarray
+    stable: np.ndarray
+
+
+def _read_branches(f: h5py.File) -> list[WhirlBranchFile]:
+    if "nonlinear" not in f:
+        return []
+    groups = {int(name.removeprefix("critical_")): g for name, g in f["nonlinear"].items()
+              if name.startswith("critical_")}
+    return [WhirlBranchFile(k, as_array(g["speed"]), as_array(g["resistive_torque"]),
+                            as_array(g["stable"]).astype(bool)) for k, g in sorted(groups.items())]
+
+
+@dataclass(frozen=True)
 class ResponseFile:
     """A response file read back: the root series, the complex responses and the per-critical columns."""
 
@@ -400,6 +419,9 @@ class ResponseFile:
     criticals: dict[str, np.ndarray]
     prediction: Prediction
     operating_speed: float
+    drive_torque: np.ndarray  # N m per speed; NaN without a drive torque
+    load_torque: np.ndarray  # N m per speed
+    branches: list[WhirlBranchFile]  # the order-4 whirl branches, none unless response.nonlinear
 
 
 def read_response(path: str | Path) -> ResponseFile:
@@ -420,4 +442,7 @@ def read_response(path: str | Path) -> ResponseFile:
                 read_string_attr(f, "outcome"), int(f.attrs["captured_index"]), float(f.attrs["captured_speed"])
             ),
             operating_speed=float(f.attrs["operating_speed"]),
+            drive_torque=as_array(f["drive_torque"]),
+            load_torque=as_array(f["load_torque"]),
+            branches=_read_branches(f),
         )

@@ -22,6 +22,7 @@ from .plots import (
     plot_modes,
     plot_orbit,
     plot_polar,
+    plot_sommerfeld,
     plot_spin,
     plot_time,
     plot_torque,
@@ -68,6 +69,11 @@ def _boundary(path: Path):
 
 
 def _torque(path: Path, rpm: bool = False):
+    """A run's drive and load torques, or a steady response's Sommerfeld diagram."""
+    if peek_kind(path, "run or response") == "response":
+        from ..simulation.response_io import read_response
+
+        return plot_sommerfeld(read_response(path), rpm, title_of(read_case(path, "response")))
     return plot_torque(read_torques(path), rpm)
 
 

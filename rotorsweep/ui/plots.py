@@ -35,6 +35,7 @@ if TYPE_CHECKING:
 OKABE_ITO = ("#0072B2", "#D55E00", "#009E73", "#E69F00", "#CC79A7", "#56B4E9", "#000000", "#F0E442")
 """Colour-blind-safe line colours (Okabe & Ito), in the order they are used."""
 GREY = "#7f7f7f"
+SOMMERFELD_RANGE = 1e-4  # the Sommerfeld diagram's log axis spans 4 decades below its largest torque
 COLORMAP = "viridis"
 FIGSIZE = (8.0, 5.0)  # inches; at DPI, 800 x 500 px
 DPI = 100
@@ -478,6 +479,53 @@ def plot_bode(response: ResponseFile, node: int | None = None, rpm: bool = False
     phase_ax.set_xlabel(f"spin speed ({unit})")
     amplitude_ax.legend(fontsize="small")
     return amplitude_ax.figure
+
+
+def plot_sommerfeld(response: ResponseFile, rpm: bool = False, title: str = "", ax=None):
+    """The Sommerfeld diagram of a steady response: the torque a steady whirl absorbs against the drive.
+
+    ``T_res + T_load`` (N m, log scale) of the linear response, and of the order-4 branches when the
+    file has them (unstable points dashed), with the drive's torque curve.  Where the drive falls
+    below the resistance as the speed rises, a stable equilibrium holds a run-up (a filled dot);
+    where it rises above again, a hollow one.  Forward critical speeds are dotted lines.
+    """
+    (ax,) = _axes(ax, title)
+    unit, factor = _speed_units(rpm)
+    drive = response.drive_torque
+    driven = bool(np.isfinite(drive).any())
+
+    def curve(speed: np.ndarray, held: np.ndarray, stable: np.ndarray, colour: str, label: str) -> None:
+        ax.plot(speed * factor, np.where(stable, held, np.nan), color=colour, lw=1.0, label=label)
+        ax.plot(speed * factor, np.where(stable, np.nan, held), color=colour, lw=1.0, ls="--")
+        if not driven:
+            return
+        net = np.interp(speed, response.speed, drive) - held
+        falls, rises = (net[:-1] > 0) & (net[1:] <= 0), (net[:-1] < 0) & (net[1:] >= 0)
+        for k in np.flatnonzero(falls | rises):
+            share = net[k] / (net[k] - net[k + 1])
+            at, level = speed[k] + (speed[k + 1] - speed[k]) * share, held[k] + (held[k + 1] - held[k]) * share
+            stable_here = net[k] > 0
+            ax.plot(at * factor, level, "o", color=colour, ms=5, mfc=colour if stable_here else "white",
+                    zorder=4 if stable_here else 3)
+
+    everywhere = np.ones(response.speed.size, dtype=bool)
+    curve(response.speed, response.resistive_torque + response.load_torque, everywhere, OKABE_ITO[0],
+          "T_res + T_load, linear")
+    for k, branch in enumerate(response.branches):
+        load = np.interp(branch.speed, response.speed, response.load_torque)
+        curve(branch.speed, branch.resistive_torque + load, branch.stable, OKABE_ITO[1],
+              "T_res + T_load, order 4" if k == 0 else None)
+    if driven:
+        ax.plot(response.speed * factor, drive, color=OKABE_ITO[2], lw=1.0, label="drive torque")
+    for critical in response.criticals.get("speed", []):
+        ax.axvline(critical * factor, color=GREY, ls=":", lw=0.8)
+    ax.set_xlabel(f"spin speed ({unit})")
+    ax.set_ylabel("torque (N m)")
+    ax.set_yscale("log")
+    top = float(np.nanmax(np.concatenate([response.resistive_torque + response.load_torque, drive])))
+    ax.set_ylim(bottom=SOMMERFELD_RANGE * top)
+    ax.legend(fontsize="small")
+    return ax.figure
 
 
 def plot_polar(response: ResponseFile, node: int | None = None, title: str = "", ax=None):
