@@ -60,7 +60,7 @@ def closed_form_sag(z: np.ndarray, disk_mass: float = 0.0) -> np.ndarray:
 def test_gravity_key_states_its_unit_and_rejects_a_wrong_shape():
     case = beam_on_springs(2)
     case["model"]["gravity"] = [0.0]
-    with pytest.raises(CaseError, match=r"model\.gravity.*m/s\^2"):
+    with pytest.raises(CaseError, match=r"model\.gravity.*an array of 2 finite numbers \(m/s\^2\)"):
         case_from_dict(case)
     case["model"]["gravity"] = 9.81
     with pytest.raises(CaseError, match=r"model\.gravity.*m/s\^2"):

@@ -54,7 +54,9 @@ def _expected(path: str, info: FieldInfo, item: bool) -> str:
     if kind is str:
         return "a string"
     if get_origin(kind) is tuple:
-        return f"a finite number ({unit})" if item else f"an array of finite numbers ({unit})"
+        members = get_args(kind)
+        count = "" if Ellipsis in members else f"{len(members)} "
+        return f"a finite number ({unit})" if item else f"an array of {count}finite numbers ({unit})"
     bounds = [f"{op} {getattr(m, name)!r}" for m in info.metadata for name, op in _BOUNDS if hasattr(m, name)]
     text = " ".join(["an integer" if kind is int else "a finite number", " and ".join(bounds)]).strip()
     return text if unit == "1" else f"{text} ({unit})"
