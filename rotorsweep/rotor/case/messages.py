@@ -100,6 +100,9 @@ def _describe(error: Mapping[str, Any]) -> str:
         return f"{path}: {error['msg']}"
     if kind in ("missing", "too_short") and get_origin(info.annotation) is tuple and not item:
         return f"at least one [[{path}]] is required"
+    if kind == "missing" and item:  # a fixed-length array with too few values
+        array = ".".join(map(str, loc[:-1]))
+        return f"{array} has too few values: expected {_expected(array, info, False)}"
     if kind == "missing":
         return f"missing required key '{path}': expected {_expected(path, info, item)}"
     return f"{path} = {value_text(error['input'])} is not allowed: expected {_expected(path, info, item)}"
