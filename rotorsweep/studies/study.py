@@ -29,7 +29,16 @@ from ..errors import CaseError, InputError
 from ..files.h5io import dataset, exclusive
 from ..files.results import RunFile, read_run
 from ..progress import ProgressCallback
-from ..rotor.case import Case, apply_overrides, case_from_dict, case_hash, case_to_toml, load_case, value_text
+from ..rotor.case import (
+    Case,
+    apply_overrides,
+    case_from_dict,
+    case_hash,
+    case_to_toml,
+    load_case,
+    read_toml,
+    value_text,
+)
 from ..simulation.runup import run_case
 from .executors import Runner
 
@@ -166,7 +175,7 @@ def unique_files(points: Sequence[Point]) -> None:
 def read_base(path: str | Path, overrides: Sequence[str]) -> tuple[Case, dict[str, Any]]:
     """The validated base case and its raw data (``--set`` applied), to which points add their values."""
     base = load_case(path, overrides)
-    return base, apply_overrides(tomllib.loads(Path(path).read_text(encoding="utf-8")), overrides)
+    return base, apply_overrides(read_toml(path), overrides)
 
 
 # --- rows: what a point's run file says --------------------------------------------------------

@@ -153,3 +153,14 @@ def test_run_points_records_the_running_points_after_an_interrupt_then_raises(tm
     with pytest.raises(KeyboardInterrupt):
         study.run_points(schedule, tmp_path, runner)
     assert [schedule.rows[tag].outcome for tag in range(3)] == ["passed", "interrupted", "interrupted"]
+
+
+def test_a_study_reads_its_base_case_as_load_case_does(tmp_path):
+    """A case file with a UTF-8 byte-order mark: the base case and its raw data both read (no TOMLDecodeError)."""
+    from rotors import PAPER_CASE
+    from rotorsweep.studies.study import read_base
+
+    path = tmp_path / "bom.toml"
+    path.write_bytes(b"\xef\xbb\xbf" + PAPER_CASE.read_bytes())
+    base, raw = read_base(path, ["unbalance.0.mass=6e-3"])
+    assert base.unbalance[0].mass == raw["unbalance"][0]["mass"] == 6e-3

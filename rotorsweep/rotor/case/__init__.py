@@ -8,7 +8,7 @@ indices in key paths such as ``unbalance.0.mass`` are 0-based.  Every problem is
 :class:`~rotorsweep.errors.CaseError` naming the key.
 """
 
-from .files import case_from_dict, case_hash, case_to_dict, case_to_toml, load_case
+from .files import case_from_dict, case_hash, case_to_dict, case_to_toml, load_case, read_toml
 from .keys import key_unit, value_text
 from .overrides import apply_overrides
 from .schema import (
@@ -31,5 +31,5 @@ from .schema import (
 __all__ = [
     "BEARING_COEFFICIENTS", "Bearing", "Case", "Disk", "Drive", "Material", "ModelOptions", "ModesSettings",
     "ResponseSettings", "RunSettings", "Shaft", "ShaftSection", "Unbalance", "VerdictThresholds", "apply_overrides",
-    "case_from_dict", "case_hash", "case_to_dict", "case_to_toml", "key_unit", "load_case", "value_text",
+    "case_from_dict", "case_hash", "case_to_dict", "case_to_toml", "key_unit", "load_case", "read_toml", "value_text",
 ]

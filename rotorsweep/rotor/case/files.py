@@ -17,8 +17,9 @@ from .overrides import apply_overrides
 from .schema import Case
 
 
-def _read_toml(path: Path) -> dict[str, Any]:
+def read_toml(path: str | Path) -> dict[str, Any]:
     """The TOML document in ``path``; unreadable or malformed files raise CaseError."""
+    path = Path(path)
     try:
         text = path.read_text(encoding="utf-8")
     except FileNotFoundError:
@@ -45,7 +46,7 @@ def case_from_dict(data: Mapping[str, Any]) -> Case:
 
 def load_case(path: str | Path, overrides: Sequence[str] = ()) -> Case:
     """Read the TOML case file ``path``, apply ``KEY=VALUE`` overrides, and validate it."""
-    return case_from_dict(apply_overrides(_read_toml(Path(path)), overrides))
+    return case_from_dict(apply_overrides(read_toml(path), overrides))
 
 
 def case_to_dict(case: Case) -> dict[str, Any]:
