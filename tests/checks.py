@@ -113,6 +113,18 @@ def lagrange_error(dyn, rng, states=3):
     return worst_m, worst_f
 
 
+def mutation_errors(dyn, term):
+    """Force errors (relative to the finite-difference truth) of ``dyn`` and of ``dyn`` with ``term`` x 1.1.
+
+    The consistent model must pass the Lagrange check and the mutated one fail it: the check can fail.
+    """
+    mutated = dataclasses.replace(dyn, **{term: 1.1 * getattr(dyn, term)})
+    q, qd = random_rotor_state(dyn, np.random.default_rng(RNG_SEED))
+    _, f_fd = lagrange_by_finite_differences(dyn, q, qd)
+    scale = np.max(np.abs(f_fd))
+    return tuple(float(np.max(np.abs(d.mass_and_forces(q, qd)[1] - f_fd)) / scale) for d in (dyn, mutated))
+
+
 def conservation_drift(dynamics, equations, duration=1.0):
     """Drift of ``dynamics.energies`` along a free run of ``equations`` (relative to max U), from a deflected state."""
     problem = RunupProblem(equations, ConstantTorque(0.0, 300.0))

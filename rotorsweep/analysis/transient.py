@@ -61,13 +61,19 @@ class RunupProblem:
         self.breaks = sorted({b for b in (*drive.breaks, self.trip_time) if 0.0 < b < math.inf})
         self.compiled = compiled
         self.speed_index = 2 * dynamics.size + 1  # psi_d in y, and psi_dd in y_d
-        self._operators = ()  # the reference kernel reads the dynamics itself
+        self._kernel, self._operators = self._reference_kernel, ()  # the reference reads the dynamics itself
         if compiled:
+            from . import kernels  # numba loads with the first compiled run
+
             tables = dynamics.bearing_tables()
             self._operators = tuple(dynamics.kernel_operators())
             if tables is not None:
+                self._kernel = kernels.equations_of_motion_tabulated
                 self._operators += tuple(tables)
-            elif not dynamics.weight.size:  # the entry without the (empty) gravity operators: cheaper calls
+            elif dynamics.weight.size:
+                self._kernel = kernels.equations_of_motion
+            else:  # the entry without the (empty) gravity operators: cheaper calls
+                self._kernel = kernels.equations_without_gravity
                 self._operators = self._operators[:-2]
 
     @property
@@ -170,16 +176,6 @@ class RunupProblem:
         return [stops]
 
     # --- right-hand sides ---------------------------------------------------------------------
-
-    @property
-    def _kernel(self) -> Callable:
-        if not self.compiled:
-            return self._reference_kernel
-        from . import kernels  # numba loads with the first compiled run
-
-        if self.dynamics.bearing_speeds.size:
-            return kernels.equations_of_motion_tabulated
-        return kernels.equations_of_motion if self.dynamics.weight.size else kernels.equations_without_gravity
 
     def rhs(self, motion: int, tripped: bool) -> Callable[[float, np.ndarray], np.ndarray]:
         """``rhs(t, y) = y_d``: rates, accelerations, drive, load and dissipated power (W), drive states.

@@ -187,6 +187,16 @@ class PrescribedSpeed:
         return self.acceleration_value
 
 
+def _per_speed(scalar):
+    """``scalar(speed)`` (N m of one float speed, rad/s) as a function of speeds of any shape."""
+
+    def torque(speeds):
+        flat = np.ravel(np.asarray(speeds, dtype=float))
+        return np.array([scalar(float(w)) for w in flat]).reshape(np.shape(speeds))
+
+    return torque
+
+
 def steady_torque(law: DriveLaw, t: float):
     """The torque (N m) the free-spin drive ``law`` holds at time ``t`` (s), as a function of speeds (rad/s).
 
@@ -197,22 +207,12 @@ def steady_torque(law: DriveLaw, t: float):
         raise ValueError("a prescribed speed has no torque curve")
     if law.states:
         return lambda speeds: np.full(np.shape(speeds), law.torque_limit)
-
-    def torque(speeds):
-        flat = np.ravel(np.asarray(speeds, dtype=float))
-        return np.array([law.torque(t, float(w)) for w in flat]).reshape(np.shape(speeds))
-
-    return torque
+    return _per_speed(lambda speed: law.torque(t, speed))
 
 
 def load_curve(load: SpinLoad):
     """The load torque (N m) of a forward spin as a function of speeds (rad/s)."""
-
-    def torque(speeds):
-        flat = np.ravel(np.asarray(speeds, dtype=float))
-        return np.array([load.torque(float(w), 1) for w in flat]).reshape(np.shape(speeds))
-
-    return torque
+    return _per_speed(lambda speed: load.torque(speed, 1))
 
 
 CONTROLLER_DAMPING = 1.0  # damping ratio of the rigid rotor's closed speed loop (critically damped)

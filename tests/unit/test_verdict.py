@@ -24,13 +24,18 @@ def test_a_critical_in_reach_but_never_reached_has_no_peak():
     assert [c["peak_amplitude"] for c in criticals[1:]] == [None, None]
 
 
-def test_a_spin_held_in_a_band_is_captured_there():
-    """Speed rises to 20.5 rad/s and stays: captured at critical 2 (above it, as hardening allows)."""
+def held_at_20_5(revolutions: float):
+    """The verdict of a speed rising at 10 rad/s^2 to 20.5 rad/s and staying there, criticals 10, 20, 30 rad/s."""
     tracker = PassageTracker(np.array([10.0, 20.0, 30.0]), [Passage(k, 1, 0.0, np.inf) for k in range(3)], band=0.15)
     t = np.linspace(0.0, 10.0, 1001)
     speed = np.minimum(10.0 * t, 20.5)
     tracker.update(t, speed, np.full((t.size, 1), 1e-4), np.ones((t.size, 2)))
-    verdict = judge(tracker, t, speed, nominal_acceleration=10.0, capture_fraction=0.1, capture_revolutions=5.0)
+    return judge(tracker, t, speed, nominal_acceleration=10.0, capture_fraction=0.1, capture_revolutions=revolutions)
+
+
+def test_a_spin_held_in_a_band_is_captured_there():
+    """Speed rises to 20.5 rad/s and stays: captured at critical 2 (above it, as hardening allows)."""
+    verdict = held_at_20_5(5.0)
     assert verdict.outcome == "captured"
     assert verdict.captured_index == 2 and verdict.captured_speed == 20.5
     assert list(verdict.passed) == [True, False, False]
@@ -71,11 +76,7 @@ def test_quasi_static_passage_time_of_a_bottleneck_grows_like_the_margin_to_the_
 
 
 def test_a_captured_verdict_with_no_equilibrium_ahead_is_a_slow_passage():
-    tracker = PassageTracker(np.array([10.0, 20.0, 30.0]), [Passage(k, 1, 0.0, np.inf) for k in range(3)], band=0.15)
-    t = np.linspace(0.0, 10.0, 1001)
-    speed = np.minimum(10.0 * t, 20.5)
-    tracker.update(t, speed, np.full((t.size, 1), 1e-4), np.ones((t.size, 2)))
-    captured = judge(tracker, t, speed, nominal_acceleration=10.0, capture_fraction=0.1, capture_revolutions=2.0)
+    captured = held_at_20_5(2.0)
     assert captured.outcome == "captured"
     ahead = steady_balance(2, np.linspace(20.5, 23.0, 11), np.full(11, 1e-3), 0.002, "linear")
     slow = captured.weighed(ahead)

@@ -16,8 +16,8 @@ from checks import (
     RNG_SEED,
     conservation_drift,
     isolate,
-    lagrange_by_finite_differences,
     lagrange_error,
+    mutation_errors,
     random_rotor_state,
 )
 from rotors import free_rotor, small_rotor
@@ -234,11 +234,7 @@ def test_equations_of_motion_are_lagranges_equations_under_each_axial_condition(
 def test_lagrange_check_detects_an_inconsistent_immovable_stretching():
     """Mutation: the immovable weights x 1.1 in ``mass_and_forces`` only; the check fails by orders of magnitude."""
     dyn = isolate(reduce(rotor_with("immovable"), np.eye(rotor_with("immovable").n_dofs)), ("axial",))
-    mutated = dataclasses.replace(dyn, axial=1.1 * dyn.axial)
-    q, qd = random_rotor_state(dyn, np.random.default_rng(RNG_SEED))
-    _, f_fd = lagrange_by_finite_differences(dyn, q, qd)
-    good = np.max(np.abs(dyn.mass_and_forces(q, qd)[1] - f_fd)) / np.max(np.abs(f_fd))
-    bad = np.max(np.abs(mutated.mass_and_forces(q, qd)[1] - f_fd)) / np.max(np.abs(f_fd))
+    good, bad = mutation_errors(dyn, "axial")
     print(f"measured: Lagrange mutation immovable: consistent {good:.1e}, mutated {bad:.1e}")
     assert good < 1e-8
     assert bad > 1e4 * good and bad > 1e-3

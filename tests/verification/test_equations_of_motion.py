@@ -5,12 +5,17 @@ docs/verification.md lists what each test checks, its truth, tolerance and measu
 
 from __future__ import annotations
 
-import dataclasses
-
 import numpy as np
 import pytest
 
-from checks import RNG_SEED, TERMS, isolate, lagrange_by_finite_differences, lagrange_error, random_rotor_state
+from checks import (
+    RNG_SEED,
+    TERMS,
+    isolate,
+    lagrange_error,
+    mutation_errors,
+    random_rotor_state,
+)
 from rotors import small_rotor
 from rotorsweep.analysis.dynamics import reduce
 from rotorsweep.analysis.kernels import unbalance_kinematics
@@ -210,11 +215,7 @@ def test_lagrange_check_detects_an_inconsistent_term(term, terms):
     """Mutation: one coefficient x 1.1 in ``mass_and_forces`` only; the check then fails by orders of magnitude."""
     case, model = small_rotor(4)
     dyn = isolate(reduce(model, modal_basis(model, None)), terms)
-    mutated = dataclasses.replace(dyn, **{term: 1.1 * getattr(dyn, term)})
-    q, qd = random_rotor_state(dyn, np.random.default_rng(RNG_SEED))
-    _, f_fd = lagrange_by_finite_differences(dyn, q, qd)
-    good = np.max(np.abs(dyn.mass_and_forces(q, qd)[1] - f_fd)) / np.max(np.abs(f_fd))
-    bad = np.max(np.abs(mutated.mass_and_forces(q, qd)[1] - f_fd)) / np.max(np.abs(f_fd))
+    good, bad = mutation_errors(dyn, term)
     print(f"measured: Lagrange mutation {term}: consistent {good:.1e}, mutated {bad:.1e}")
     assert good < 1e-8
     assert bad > 1e4 * good and bad > 1e-3
