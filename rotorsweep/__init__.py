@@ -1,12 +1,5 @@
 """rotorsweep: nonlinear run-up of unbalanced flexible rotors through their critical speeds."""
 
-from importlib.metadata import PackageNotFoundError, version
-
-try:
-    __version__ = version("rotorsweep")
-except PackageNotFoundError:  # running from a source tree that is not installed
-    __version__ = "0.0.0+unknown"
-
 
 def use_single_threaded_blas() -> None:
     """Default the BLAS/OpenMP thread counts to 1 (set before numpy loads; explicit settings win).
@@ -37,7 +30,18 @@ PUBLIC = {
 
 
 def __getattr__(name: str):
-    """A name of :data:`PUBLIC` on first use, so that importing rotorsweep loads neither numpy nor xarray."""
+    """A name of :data:`PUBLIC` on first use, so that importing rotorsweep loads neither numpy nor xarray.
+
+    ``__version__`` too is looked up on first use: the CLI's entry point imports this package before
+    it installs its signal handlers, so nothing slow may run here.
+    """
+    if name == "__version__":
+        from importlib.metadata import PackageNotFoundError, version
+
+        try:
+            return version("rotorsweep")
+        except PackageNotFoundError:  # running from a source tree that is not installed
+            return "0.0.0+unknown"
     if name in PUBLIC:
         from importlib import import_module
 

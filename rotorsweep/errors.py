@@ -5,8 +5,23 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 
 
+def printable(text: str) -> str:
+    r"""``text`` with every character that is not printable written as its escape: safe on any terminal.
+
+    >>> printable("x\x1b]0;title\x07y\nz")
+    'x\\x1b]0;title\\x07y\\nz'
+    """
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
+
+
 class RotorsweepError(Exception):
-    """Base class of every error rotorsweep reports to the user as a message, not a traceback."""
+    """Base class of every error rotorsweep reports to the user as a message, not a traceback.
+
+    Messages quote keys, values and paths from the user's files: they are always :func:`printable`.
+    """
+
+    def __str__(self) -> str:
+        return printable(super().__str__())
 
     def spelled(self, spelling: Callable[[str], str]) -> str:
         """The message, every parameter it names written as ``spelling(parameter)`` (the CLI: its option)."""
@@ -37,8 +52,8 @@ class InputError(CaseError):
         for name in self.related:
             allowed = allowed.replace(f"{{{name}}}", spelling(name))
         if self.value is None:
-            return f"{spelling(self.parameter)} {allowed}"
-        return f"{spelling(self.parameter)} {self.value}: {allowed}"
+            return printable(f"{spelling(self.parameter)} {allowed}")
+        return printable(f"{spelling(self.parameter)} {self.value}: {allowed}")
 
 
 class SolverError(RotorsweepError):
@@ -53,7 +68,7 @@ class _Forcible:
         super().__init__(self.spelled(str))
 
     def spelled(self, spelling: Callable[[str], str]) -> str:
-        return f"{self.problem}; pass {spelling('force')} to start anyway"
+        return printable(f"{self.problem}; pass {spelling('force')} to start anyway")
 
 
 class TooLarge(_Forcible, CaseError):

@@ -155,6 +155,15 @@ class RunupProblem:
         y[self.speed_index] = 0.0
         return self._motion_from_rest(t, y), y
 
+    def reached_rest(self, motion: int, tripped: bool, y: np.ndarray, tolerance: float) -> bool:
+        """Whether a moving spin that can stick ends a solve within ``tolerance`` (rad/s) of rest.
+
+        The zero-speed event cannot tell a stop exactly at the end of a solve (the end of the run, a
+        chunk or a break) from one just after it: rounding decides.  A speed the integrator cannot tell
+        from zero (its absolute tolerance) is therefore the event at the end of the solve.
+        """
+        return motion != HELD and bool(self.events(motion, tripped)) and abs(y[self.speed_index]) <= tolerance
+
     def events(self, motion: int, tripped: bool) -> list[Callable[[float, np.ndarray], float]]:
         """The terminal events of ``motion``: the speed reaching zero, or the release of a held spin."""
         if (self.drive.prescribed and not tripped) or not self.load.sticks:
@@ -317,6 +326,7 @@ def integrate(
     Raises ``SolverError`` when ``solve_ivp`` fails (step size underflow, singular matrix, ...).
     """
     y = problem.initial_state() if y0 is None else np.asarray(y0, dtype=float)
+    speed_tolerance = float(np.broadcast_to(atol, y.shape)[problem.speed_index])
     motion = problem.initial_motion(0.0, y)
     held_since = 0.0 if motion == HELD else math.nan
     last = int(np.floor(duration * output_rate + 1e-9))  # index of the last sample
@@ -346,7 +356,10 @@ def integrate(
                 held_since = t0 if motion == HELD else math.nan
             else:
                 t0, y = end, sol.y[:, -1]
-                if end == problem.trip_time:  # the drive switches off: a prescribed spin is free from here
+                if problem.reached_rest(motion, tripped, y, speed_tolerance):
+                    motion, y = problem.after_event(motion, t0, y)
+                    held_since = t0 if motion == HELD else math.nan
+                elif end == problem.trip_time:  # the drive switches off: a prescribed spin is free from here
                     motion = problem.initial_motion(t0, y)
                     held_since = t0 if motion == HELD else math.nan
             if t0 >= t1:

@@ -9,13 +9,13 @@ import socket
 import subprocess
 import sys
 import threading
-import time
 from http.server import BaseHTTPRequestHandler, HTTPServer
 from pathlib import Path
 
 import h5py
 import pytest
 import tomli_w
+from processes import catches, delivered, integrating, wait_for
 
 from rotors import PAPER_CASE as PAPER
 from rotors import read_csv, runner, tiny_rotor
@@ -45,13 +45,6 @@ def command(*args) -> list[str]:
 
 def invoke(*args):
     return runner.invoke(cli.app, [str(a) for a in args])
-
-
-def wait_for(condition, what: str, timeout: float = TIMEOUT) -> None:
-    deadline = time.monotonic() + timeout
-    while not condition():
-        assert time.monotonic() < deadline, f"timed out waiting for {what}"
-        time.sleep(0.01)
 
 
 def children(pid: int) -> list[int]:
@@ -176,11 +169,10 @@ def test_a_second_interrupt_does_not_destroy_the_interrupted_file(tmp_path):
     output = tmp_path / "x.h5"
     run = subprocess.Popen(command("run", PAPER, *LONG, "-o", output, "--json"), stdout=subprocess.PIPE,
                            stderr=subprocess.PIPE, text=True)
-    wait_for((tmp_path / "x.h5.part").exists, "the run to start writing")
-    time.sleep(0.2)
+    wait_for(integrating(tmp_path / "x.h5.part"), "the run to integrate", TIMEOUT)
     run.send_signal(signal.SIGINT)
-    time.sleep(0.01)
-    run.send_signal(signal.SIGINT)
+    wait_for(lambda: delivered(run.pid, signal.SIGINT), "the first SIGINT to reach the run", TIMEOUT)
+    run.send_signal(signal.SIGINT)  # a second one, not merged into the first
     stdout, stderr = run.communicate(timeout=TIMEOUT)
     assert run.returncode == cli.EXIT_INTERRUPTED, stderr
     assert json.loads(stdout) == {"error": f"interrupted; wrote {output} (see its outcome)", "exit_code": 130}
@@ -193,7 +185,7 @@ def test_sigterm_while_starting_up_stops_with_a_message(tmp_path):
     output = tmp_path / "x.h5"
     run = subprocess.Popen(command("run", PAPER, "-o", output), stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                            text=True)
-    time.sleep(0.3)  # importing
+    wait_for(lambda: catches(run.pid, signal.SIGTERM), "the CLI to install its SIGTERM handler")
     run.terminate()
     stdout, stderr = run.communicate(timeout=TIMEOUT)
     assert run.returncode == cli.EXIT_INTERRUPTED, stderr
@@ -229,8 +221,7 @@ def test_an_interrupted_sweep_marks_the_points_not_run_as_interrupted(tmp_path):
     durations = "run.duration=60,0.2,0.3"
     study = subprocess.Popen(command("sweep", PAPER, *LONG, "--vary", durations, "-o", out, "--jobs", "1"),
                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
-    wait_for((out / "run.duration=60.h5.part").exists, "the first point to start")
-    time.sleep(0.2)  # into the integration
+    wait_for(integrating(out / "run.duration=60.h5.part"), "the first point to integrate", TIMEOUT)
     os.killpg(study.pid, signal.SIGINT)  # Ctrl-C: the whole foreground group
     stdout, stderr = study.communicate(timeout=TIMEOUT)
     assert study.returncode == cli.EXIT_INTERRUPTED, stderr

@@ -263,10 +263,21 @@ def test_show_reports_a_run_with_no_samples(zero_samples):
 
 
 def test_good_files_still_read(good, tmp_path):
-    for reader, path in [(("show",), good["run"]), (("waterfall",), good["run"]), (("plot", "campbell"), good["modes"]),
-                         (("plot", "waterfall"), good["waterfall"]), (("plot", "spin"), good["run"])]:
+    """Each reader accepts the files rotorsweep writes, and makes what it is for from them."""
+    with h5py.File(good["run"]) as f:
+        outcome = f.attrs["outcome"]
+    shown = invoke(("show",), good["run"], tmp_path)
+    assert shown.exit_code == 0 and outcome in shown.stdout and good["run"].name in shown.stdout, shown.output
+    made = invoke(("waterfall",), good["run"], tmp_path)
+    assert made.exit_code == 0, made.output
+    with h5py.File(tmp_path / "out.h5") as f:
+        assert f.attrs["kind"] == "waterfall" and f["amplitude"].size > 0
+    for reader, path in [(("plot", "campbell"), good["modes"]), (("plot", "waterfall"), good["waterfall"]),
+                         (("plot", "spin"), good["run"])]:
+        (tmp_path / "out.png").unlink(missing_ok=True)
         result = invoke(reader, path, tmp_path)
         assert result.exit_code == 0, result.output
+        assert (tmp_path / "out.png").read_bytes().startswith(b"\x89PNG"), reader
 
 
 def test_run_files_are_read_with_or_without_a_kind_attribute(good, tmp_path):
@@ -447,10 +458,11 @@ def test_open_run_refuses_other_files(good):
         open_run(good["modes"])
 
 
-def test_importing_rotorsweep_loads_neither_numpy_nor_xarray():
-    code = "import sys, rotorsweep; print(sorted({'numpy', 'xarray'} & set(sys.modules))); rotorsweep.open_run"
+def test_importing_rotorsweep_loads_neither_numpy_nor_xarray_and_open_run_loads_xarray_when_called():
+    code = ("import sys, rotorsweep; print(sorted({'numpy', 'xarray'} & set(sys.modules))); "
+            "open_run = rotorsweep.open_run; print(callable(open_run), 'xarray' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
-    assert out.strip() == "[]"
+    assert out.split("\n")[:2] == ["[]", "True False"]
 
 
 def test_a_run_file_from_before_directions_and_bearing_loads_still_shows(judged, tmp_path):

@@ -6,7 +6,6 @@ import json
 import signal
 import subprocess
 import sys
-import time
 import tomllib
 from pathlib import Path
 
@@ -15,6 +14,7 @@ import numpy as np
 import pytest
 import tomli_w
 import xarray as xr
+from processes import integrating, wait_for
 from typer.testing import CliRunner
 
 from rotors import PAPER_CASE as PAPER
@@ -137,17 +137,13 @@ def test_sigint_leaves_a_complete_interrupted_file(tmp_path, jeffcott):
     run_case(case_from_dict(small_case(jeffcott, duration=0.1)), tmp_path / "warm.h5")
     out = tmp_path / "long.h5"
     part = out.with_name(out.name + ".part")
+    integrating_now = integrating(part)
     proc = subprocess.Popen(
         [*rotorsweep_command(), "run", str(PAPER), "-o", str(out), "--quiet", "--set", "run.duration=60"],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )
     try:
-        deadline = time.monotonic() + 60
-        while not part.exists():
-            assert proc.poll() is None, proc.communicate()
-            assert time.monotonic() < deadline, "no .part file appeared"
-            time.sleep(0.05)
-        time.sleep(1.0)
+        wait_for(lambda: integrating_now() or proc.poll() is not None, "the run to integrate")
         assert proc.poll() is None, "the run ended before it could be interrupted"
         proc.send_signal(signal.SIGINT)
         stdout, stderr = proc.communicate(timeout=60)

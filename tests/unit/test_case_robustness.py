@@ -50,7 +50,8 @@ def loads_or_case_error(load) -> None:
     try:
         assert isinstance(load(), Case)
     except CaseError as exc:
-        assert str(exc) and "Traceback" not in str(exc)
+        message = str(exc)  # one line, safe on a terminal, whatever the document holds
+        assert message and message.isprintable(), repr(message)
 
 
 @settings(max_examples=150, deadline=None)

@@ -104,15 +104,32 @@ def test_viscous_load_with_a_soft_start(jeffcott, tmp_path):
     np.testing.assert_allclose(res.speed, expected, rtol=1e-7, atol=1e-8)
 
 
+TRIP = {"kind": "torque", "torque": 0.02, "load_torque": 0.005, "trip_time": 1.0}
+TRIP_STOP = 4.0  # s: 1 s at (0.02 - 0.005) / J up, then 3 s at 0.005 / J down
+
+
 def test_trip_coasts_down_under_the_coulomb_load_and_stops(jeffcott, tmp_path):
     """0.02 N m against 0.005 N m until the trip at 1 s, then coasting: the speed falls at T_L / J and stops."""
-    drive = {"kind": "torque", "torque": 0.02, "load_torque": 0.005, "trip_time": 1.0}
-    res, j = rigid_run(jeffcott, tmp_path, drive, duration=4.0)
+    res, j = rigid_run(jeffcott, tmp_path, TRIP, duration=TRIP_STOP + 1.0)
     top = 0.015 / j
     stop = 1.0 + top * j / 0.005
+    assert stop == pytest.approx(TRIP_STOP)
     expected = np.where(res.t <= 1.0, 0.015 * res.t / j, np.maximum(top - 0.005 / j * (res.t - 1.0), 0.0))
     np.testing.assert_allclose(res.speed, expected, rtol=1e-7, atol=1e-6)
     assert res.summary.outcome == "stopped" and res.summary.verdict.stop_time == pytest.approx(stop, rel=1e-6)
+    assert res.speed[-1] == 0.0
+
+
+@pytest.mark.parametrize(("offset", "outcome"), [(-0.05, "passed"), (0.0, "stopped"), (0.05, "stopped")])
+def test_a_stop_at_the_end_of_the_run_is_stopped_on_both_sides_of_rounding(jeffcott, tmp_path, offset, outcome):
+    """The run ends 50 ms before the stop (0.05 s x 0.005 N m / J still to lose: moving), exactly at it
+    (rounding alone would decide: the rule in docs/results.md makes it ``stopped``), or 50 ms after."""
+    res, j = rigid_run(jeffcott, tmp_path, TRIP, duration=TRIP_STOP + offset)
+    assert res.summary.outcome == outcome
+    if outcome == "stopped":
+        assert res.summary.verdict.stop_time == pytest.approx(TRIP_STOP, rel=1e-6)
+    else:
+        assert res.speed[-1] == pytest.approx(-offset * 0.005 / j, rel=1e-6)
 
 
 def test_a_trip_meets_the_critical_going_up_and_going_down(jeffcott, tmp_path):

@@ -130,9 +130,15 @@ def test_paper_rotor_matches_table3():
 
 
 def test_isotropic_bearings_give_equal_pairs_and_anisotropic_ones_split_them():
-    iso = modal.natural_frequencies(rotor(k=1e5))[:4]
-    aniso = modal.natural_frequencies(rotor(k=1e5, kyy=2e5))[:4]
-    np.testing.assert_allclose(iso[1::2], iso[::2], rtol=1e-10)
+    """An isotropic pair is one double eigenvalue, computed apart only by rounding: a backward-stable
+    symmetric solver errs by about ``eps w_max^2`` in ``w^2``, so ``eps w_max^2 / (2 w^2)`` relative in
+    ``w`` for each of the two (3e-10 for the first pair here; they came out 1e-10 apart).  Allowed:
+    20 x ``eps w_max^2 / w^2``, still 1e-6 of the 5 % that anisotropy splits them by."""
+    every = modal.natural_frequencies(rotor(k=1e5))
+    iso, aniso = every[:4], modal.natural_frequencies(rotor(k=1e5, kyy=2e5))[:4]
+    rounding = np.finfo(float).eps * every[-1] ** 2 / iso[::2] ** 2
+    assert np.all(np.abs(iso[1::2] / iso[::2] - 1) <= 20 * rounding)
+    assert np.all(20 * rounding < 1e-6 * 0.05)
     assert np.all(aniso[1::2] / aniso[::2] - 1 > 0.05)
     at_rest = modal.campbell(rotor(k=1e5, kyy=2e5), [0.0, 500.0], 4)
     assert np.all(at_rest.whirl[0] == 0)  # planar orbits: no whirl sense without spin
