@@ -34,8 +34,13 @@ PLANAR = 1e-6
 """Orbit sense ``|s|`` below which a mode is planar (whirl 0), e.g. anisotropic bearings at rest."""
 
 CRITICAL_RTOL = 1e-10
-RESONANT_DAMPING = 2**-0.5  # a mode this damped has no resonance peak: its 1X crossing is no critical speed
 """Tolerance of the critical-speed root solve: brentq ``rtol`` and ``xtol / max_speed`` on ``Omega``."""
+
+RESONANT_DAMPING = 2**-0.5
+"""A mode this damped has no resonance peak: its 1X crossing is no critical speed."""
+
+EXCITED_CONTENT = 1e-3
+"""Forward content (1) from which a forward 1X force excites a crossing (:mod:`rotorsweep.analysis.criticals`)."""
 
 
 def log_decrement(damping_ratio: np.ndarray) -> np.ndarray:
@@ -68,9 +73,10 @@ class Campbell:
 class CriticalSpeeds:
     """Synchronous (1X) crossings ``omega_d(Omega) = Omega`` of the tracked branches, ascending.
 
-    ``speed`` (n,) rad/s; ``whirl`` +1 forward, -1 backward; ``damping_ratio`` (1) of the mode at
-    the crossing; ``rest_frequency`` (rad/s) the damped natural frequency of the same branch at
-    rest; ``mode_shape`` (n, n_dofs) complex, largest translation 1 (m).
+    ``speed`` (n,) rad/s; ``whirl`` +1 forward, -1 backward, 0 planar; ``damping_ratio`` (1) of the
+    mode at the crossing; ``rest_frequency`` (rad/s) the damped natural frequency of the same branch at
+    rest; ``mode_shape`` (n, n_dofs) complex, largest translation 1 (m); ``forward_content`` (1) how much
+    of the mode a forward 1X force excites (:func:`forward_content`).
     """
 
     speed: np.ndarray
@@ -78,6 +84,7 @@ class CriticalSpeeds:
     damping_ratio: np.ndarray
     rest_frequency: np.ndarray
     mode_shape: np.ndarray
+    forward_content: np.ndarray
 
     @property
     def forward(self) -> np.ndarray:
@@ -88,6 +95,11 @@ class CriticalSpeeds:
     def backward(self) -> np.ndarray:
         """Backward critical speeds (rad/s), ascending."""
         return self.speed[self.whirl < 0]
+
+    @property
+    def excited(self) -> np.ndarray:
+        """Whether a forward 1X force (the unbalance) excites each crossing's mode (bool)."""
+        return self.forward_content >= EXCITED_CONTENT
 
     @property
     def log_decrement(self) -> np.ndarray:
@@ -369,7 +381,8 @@ def critical_speeds(
         eigenvalue, shape = mode_at(root, reference)
         zeta = -eigenvalue.real / abs(eigenvalue)
         if zeta < RESONANT_DAMPING:
-            found.append((root, zeta, tracked.frequency[-1, j], shape))
+            content = forward_content(ops, root, eigenvalue)
+            found.append((root, zeta, tracked.frequency[-1, j], shape, content))
     found.sort(key=lambda item: item[0])
     shapes = np.array([f[3] for f in found], dtype=complex).reshape(len(found), model.n_dofs)
     return CriticalSpeeds(
@@ -378,7 +391,30 @@ def critical_speeds(
         damping_ratio=np.array([f[1] for f in found], dtype=float),
         rest_frequency=np.array([f[2] for f in found], dtype=float),
         mode_shape=shapes,
+        forward_content=np.array([f[4] for f in found], dtype=float),
     )
+
+
+def forward_content(ops: _StateOperators, speed: float, eigenvalue: complex) -> float:
+    """How much of the mode with ``eigenvalue`` at spin ``speed`` (rad/s) a forward 1X force excites (0 to 1).
+
+    A force ``f e^{i Omega t}`` enters ``z' = A z + [0; L^-1 f] e^{i Omega t}``; mode ``k`` takes the share
+    ``w_k^H [0; L^-1 f] = W_k^H f`` of it, with ``w_k`` the left eigenvector and ``W_k = L^-T w_k,2`` its
+    force shape.  A forward rotating force at node ``n`` is ``(f_u, f_v) = (1, -i)`` (the unbalance's
+    ``m e Omega^2 (cos, sin)``), a backward one ``(1, i)``; they excite the mode by ``|W_u + i W_v|`` and
+    ``|W_u - i W_v|``.  The content is ``sum_n |W_u + i W_v|^2 / sum_n (|W_u + i W_v|^2 + |W_u - i W_v|^2)``
+    over the nodes: 1 for a forward circular mode, 0 for a backward one on isotropic supports (which
+    the unbalance cannot excite), 1/2 for a planar one.  Where along the shaft the unbalance sits is
+    left out on purpose: a study moves it, and the list of criticals must not depend on it.
+    """
+    values, left = scipy.linalg.eig(ops.at(np.array([speed]))[0], left=True, right=False)
+    w = left[:, int(np.argmin(np.abs(values - eigenvalue)))]
+    n = ops.back.shape[1]
+    force_shape = ops.back @ w[n:]
+    u, v = _translations(force_shape.size)
+    forward = np.sum(np.abs(force_shape[u] + 1j * force_shape[v]) ** 2)
+    backward = np.sum(np.abs(force_shape[u] - 1j * force_shape[v]) ** 2)
+    return float(forward / (forward + backward))
 
 
 def modal_analysis(model: RotorModel, max_speed: float, speeds: int, count: int) -> ModalAnalysis:
@@ -400,5 +436,6 @@ def summary(result: ModalAnalysis) -> dict[str, object]:
         "critical_speeds": {
             "forward": result.critical_speeds.forward.tolist(),
             "backward": result.critical_speeds.backward.tolist(),
+            "excited": result.critical_speeds.speed[result.critical_speeds.excited].tolist(),
         },
     }

@@ -311,7 +311,7 @@ def secant_step(f: SpeedFunction, speed: np.ndarray, level: np.ndarray, low, hig
 
 @dataclass(frozen=True)
 class Resonance:
-    """Figures of forward critical speed number ``index`` (1 = lowest) over its resonance region.
+    """Figures of critical speed number ``index`` (1 = lowest) over its resonance region.
 
     ``speed`` (rad/s) and ``damping_ratio`` (1) of the critical; ``low``, ``high`` (rad/s) the region;
     per node (0-based arrays): ``peak_speed`` N_c (rad/s), ``peak_amplitude`` (m, major semi-axis),
@@ -321,6 +321,8 @@ class Resonance:
     critical's band ``speed (1 + band)``, the least constant drive torque that passes it
     quasi-statically (a run passes a critical when it covers its band).  Above the band, the
     damping's ``c W |X|^2`` grows again with speed; that is no longer this critical's resistance.
+    ``whirl`` (+1 forward, -1 backward, 0 planar) and ``crossing`` (rad/s) are those of the critical's
+    mode (:mod:`rotorsweep.analysis.criticals`).
     """
 
     index: int
@@ -334,6 +336,8 @@ class Resonance:
     resistive_torque_peak: float
     resistive_torque_peak_speed: float
     pass_torque: float
+    whirl: int = 1
+    crossing: float = float("nan")
 
     @property
     def amplification_factor(self) -> np.ndarray:
@@ -360,9 +364,13 @@ def resonances(
     load_torque: SpeedFunction,
     band: float,
     basis: np.ndarray | None = None,
+    whirls: np.ndarray | None = None,
+    crossings: np.ndarray | None = None,
 ) -> list[Resonance]:
-    """The :class:`Resonance` of every forward critical speed (rad/s, each one a speed of ``whirl``);
-    ``band`` (1) is the relative half-width of a critical's band, as the run's verdict takes it.
+    """The :class:`Resonance` of every critical speed (rad/s, each one a speed of ``whirl``);
+    ``band`` (1) is the relative half-width of a critical's band, as the run's verdict takes it;
+    ``whirls`` and ``crossings`` of the criticals' modes are kept with them (all forward, at the
+    criticals, when not given).
 
     The per-node peaks and half-power speeds are searched on the Galerkin response on ``basis``
     (mass-normalised modes; the full model if None), a solve of its size per speed and node
@@ -371,6 +379,8 @@ def resonances(
     edges = resonance_edges(criticals)
     speeds, major = whirl.speed, whirl.major
     torque = resistive_torque_function(model)
+    whirls = np.ones(len(criticals), dtype=int) if whirls is None else whirls
+    crossings = np.asarray(criticals, dtype=float) if crossings is None else crossings
     found = []
     for k, (critical, zeta) in enumerate(zip(criticals, damping_ratios)):
         inside = (speeds >= edges[k]) & (speeds <= edges[k + 1])  # holds the critical itself (speed_grid)
@@ -391,7 +401,7 @@ def resonances(
                 low=float(speeds[inside].min()), high=float(speeds[inside].max()),
                 peak_speed=peak_speed, peak_amplitude=peak, half_power=half,
                 resistive_torque_peak=float(torque_peak[0]), resistive_torque_peak_speed=float(torque_speed[0]),
-                pass_torque=float(pass_torque[0]),
+                pass_torque=float(pass_torque[0]), whirl=int(whirls[k]), crossing=float(crossings[k]),
             )
         )
     return found
@@ -401,13 +411,16 @@ def resonances(
 class Prediction:
     """What the steady torque balance predicts for a run-up.
 
-    ``outcome`` "passed" or "captured"; ``captured_index`` the forward critical (1 = lowest; 0
-    when passed) and ``captured_speed`` (rad/s, NaN when passed) the stable equilibrium W*.
+    ``outcome`` "passed" or "captured"; ``captured_index`` the critical (1 = lowest; 0 when
+    passed) and ``captured_speed`` (rad/s, NaN when passed) the stable equilibrium W*; ``model``
+    the resistance it weighed: ``linear`` (the linear response) or ``order 4`` (the order-4 whirl
+    branches of the criticals the drive can meet, the linear response elsewhere).
     """
 
     outcome: str
     captured_index: int = 0
     captured_speed: float = float("nan")
+    model: str = "linear"
 
 
 def predict(

@@ -1,7 +1,9 @@
-"""Verdicts: did the run pass each forward critical speed, or was it captured at one?
+"""Verdicts: did the run pass each critical speed, or was it captured at one?
 
 Definitions (thresholds are the case's ``[verdict]`` keys, see docs/results.md):
 
+* The critical speeds are every resonance the unbalance excites, forward, backward or planar
+  (:mod:`rotorsweep.analysis.criticals`).
 * A *passage* is a critical speed ``w_k`` within reach in one phase of the drive: the nominal
   spin speed (the rigid rotor without vibration under the same drive and load) sweeps over it
   in that phase.  The phases are the drive's life before and after ``drive.trip_time``; each goes
@@ -34,6 +36,9 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 
 import numpy as np
+
+WHIRL_NAMES = {1: "forward", -1: "backward", 0: "planar"}
+"""The whirl sense of a critical speed's mode, by its code."""
 
 
 @dataclass(frozen=True)
@@ -69,13 +74,17 @@ def passages_within_reach(
 class PassageTracker:
     """Running peaks and passages, updated chunk by chunk.
 
-    ``criticals`` are all forward critical speeds up to beyond the run's reach (they split the
-    speed axis for the peaks); ``passages`` are those the verdict judges.
+    ``criticals`` are all judged critical speeds up to beyond the run's reach (they split the
+    speed axis for the peaks; :mod:`rotorsweep.analysis.criticals`); ``passages`` are those the verdict
+    judges.  ``whirl`` (+1 forward, -1 backward, 0 planar) and ``crossing`` (rad/s, the 1X crossing of
+    each critical's mode) are reported beside them: all forward and at the criticals when not given.
     """
 
-    criticals: np.ndarray  # forward critical speeds (rad/s), ascending
+    criticals: np.ndarray  # judged critical speeds (rad/s), ascending
     passages: list[Passage]
     band: float
+    whirl: np.ndarray | None = None
+    crossing: np.ndarray | None = None
     peak_amplitude: np.ndarray = field(init=False)
     peak_node: np.ndarray = field(init=False)
     peak_time: np.ndarray = field(init=False)
@@ -90,6 +99,10 @@ class PassageTracker:
 
     def __post_init__(self) -> None:
         n = len(self.passages)
+        if self.whirl is None:
+            self.whirl = np.ones(self.criticals.size, dtype=np.int8)
+        if self.crossing is None:
+            self.crossing = self.criticals
         self.peak_amplitude = np.zeros(n)
         self.peak_node = np.full(n, -1)
         self.peak_time = np.full(n, np.nan)
@@ -187,12 +200,14 @@ def steady_balance(index: int, speeds: np.ndarray, net: np.ndarray, inertia: flo
 
 @dataclass(frozen=True)
 class Verdict:
-    """Per forward critical speed within reach (arrays), and the run's outcome."""
+    """Per judged critical speed within reach (arrays), and the run's outcome."""
 
     outcome: str  # stopped | passed | captured | incomplete (interrupted / failed are set by the runner)
-    index: np.ndarray  # 1-based number of each passage's critical among the forward critical speeds
+    index: np.ndarray  # 1-based number of each passage's critical among the judged critical speeds
     direction: np.ndarray  # +1 met going up, -1 going down
     criticals: np.ndarray
+    whirl: np.ndarray  # +1 forward, -1 backward, 0 planar: the whirl of each critical's mode
+    crossing: np.ndarray  # rad/s, the 1X crossing of each critical's mode
     passed: np.ndarray
     passage_time: np.ndarray
     peak_amplitude: np.ndarray
@@ -216,6 +231,8 @@ class Verdict:
                 "index": int(self.index[k]),
                 "direction": "up" if self.direction[k] > 0 else "down",
                 "speed": float(self.criticals[k]),
+                "whirl": WHIRL_NAMES[int(self.whirl[k])],
+                "crossing": float(self.crossing[k]),
                 "passed": bool(self.passed[k]),
                 "passage_time": _finite_or_none(self.passage_time[k]),
                 "peak_amplitude": _finite_or_none(self.peak_amplitude[k]),
@@ -318,6 +335,8 @@ def judge(
         index=k + 1,
         direction=np.array([p.direction for p in passages], dtype=np.int8),
         criticals=criticals,
+        whirl=np.asarray(tracker.whirl, dtype=np.int8)[k],
+        crossing=np.asarray(tracker.crossing, dtype=float)[k],
         passed=passed,
         passage_time=np.where(passed, tracker.passage_time, np.nan),
         peak_amplitude=np.where(found, tracker.peak_amplitude, np.nan),

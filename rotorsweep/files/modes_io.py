@@ -92,6 +92,9 @@ def write_modes(path: str | Path, case: Case, result: ModalAnalysis) -> None:
         _put(g, "damping_ratio", s.damping_ratio, "1", ("speed",))
         _put(g, "log_decrement", s.log_decrement, "1", ("speed",))
         _put(g, "rest_frequency", s.rest_frequency, "rad/s", ("speed",))
+        _put(g, "forward_content", s.forward_content, "1", ("speed",))
+        _put(g, "excited", s.excited.astype(np.int8), "1", ("speed",))
+        g["excited"].attrs["long_name"] = "1 where a forward 1X force (the unbalance) excites the crossing's mode"
         _put_shape(g, "mode_shape", s.mode_shape, ("speed",))
         _put(g, "forward", s.forward, "rad/s", ("forward",))
         _put(g, "backward", s.backward, "rad/s", ("backward",))
@@ -118,5 +121,7 @@ def read_modes(path: str | Path) -> ModalAnalysis:
                 damping_ratio=as_array(s["damping_ratio"]),
                 rest_frequency=as_array(s["rest_frequency"]),
                 mode_shape=_read_shape(s, "mode_shape"),
+                forward_content=as_array(s["forward_content"]) if "forward_content" in s else  # older files
+                (as_array(s["whirl"]) > 0).astype(float),
             ),
         )

@@ -13,6 +13,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
+from ..analysis.criticals import JudgedCriticals
 from ..analysis.verdict import SteadyBalance, Verdict
 from ..rotor.fem import DOF_UNITS
 from .h5io import dataset, read_string_attr, string_attr
@@ -106,10 +107,15 @@ class RunWriter:
         self.samples = n
         return n
 
-    def write_criticals(self, forward: np.ndarray, backward: np.ndarray) -> None:
+    def write_criticals(self, forward: np.ndarray, backward: np.ndarray, judged: JudgedCriticals) -> None:
+        """The 1X crossings by whirl label, and the critical speeds the verdict judges with their whirl and crossing."""
         g = self.f.create_group("critical_speeds")
         dataset(g, "forward", forward, "rad/s")
         dataset(g, "backward", backward, "rad/s")
+        dataset(g, "judged", judged.speed, "rad/s")
+        dataset(g, "judged_whirl", judged.whirl.astype(np.int8), "1")
+        dataset(g, "judged_crossing", judged.crossing, "rad/s")
+        g["judged_whirl"].attrs["long_name"] = "whirl of each judged critical's mode: 1 forward, -1 backward, 0 planar"
         g.attrs["description"] = "critical speeds of the linear (order 2) model, as `rotorsweep modes` computes them"
 
     def write_static(self, gravity: tuple[float, float], sag: np.ndarray, bearing_force: np.ndarray) -> None:
@@ -137,6 +143,8 @@ class RunWriter:
             ("index", verdict.index.astype(np.int32), "1"),
             ("direction", verdict.direction.astype(np.int8), "1"),
             ("critical_speed", verdict.criticals, "rad/s"),
+            ("whirl", verdict.whirl.astype(np.int8), "1"),
+            ("crossing", verdict.crossing, "rad/s"),
             ("passed", verdict.passed.astype(np.int8), "1"),
             ("passage_time", verdict.passage_time, "s"),
             ("peak_amplitude", verdict.peak_amplitude, "m"),
@@ -206,7 +214,7 @@ def read_run(path: str | Path) -> RunFile:
             index = g["index"][()]
 
             def newer(name: str, default: float) -> np.ndarray:
-                """A verdict array that files before rotorsweep 0.2 lack (directions, bearing loads)."""
+                """A verdict array that older files lack (directions, bearing loads; whirl: every critical forward)."""
                 return g[name][()] if name in g else np.full(index.size, default)
 
             verdict = Verdict(
@@ -214,6 +222,8 @@ def read_run(path: str | Path) -> RunFile:
                 index=index,
                 direction=newer("direction", 1),
                 criticals=g["critical_speed"][()],
+                whirl=newer("whirl", 1).astype(np.int8),
+                crossing=g["crossing"][()] if "crossing" in g else g["critical_speed"][()],
                 passed=g["passed"][()].astype(bool),
                 passage_time=g["passage_time"][()],
                 peak_amplitude=g["peak_amplitude"][()],

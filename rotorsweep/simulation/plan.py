@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..analysis.criticals import JudgedCriticals, judged_criticals
 from ..analysis.dynamics import RotorDynamics, reduce, rigid_spin
 from ..analysis.modal import CriticalSpeeds, critical_speeds, modes_below
 from ..analysis.reduction import ResidualResponse, complete_basis, modal_basis
@@ -112,8 +113,9 @@ class RunPlan:
     """What a run-up needs before its file exists: the steps of :func:`plan_run`, in order.
 
     ``times`` (s) and ``nominal`` (rad/s): the rigid rotor's speed; ``criticals``: the linear model's
-    critical speeds up to beyond the run's reach (about the static sag under gravity); ``passages``:
-    those the verdict judges; ``sag``: the static deflection under gravity (n_dofs,), None without.
+    1X crossings up to beyond the run's reach (about the static sag under gravity); ``judged``: the
+    resonances among them that the unbalance excites (:mod:`rotorsweep.analysis.criticals`);
+    ``passages``: those the verdict judges; ``sag``: the static deflection under gravity (n_dofs,), None without.
     """
 
     model: RotorModel
@@ -122,6 +124,7 @@ class RunPlan:
     times: np.ndarray
     nominal: np.ndarray
     criticals: CriticalSpeeds
+    judged: JudgedCriticals
     passages: list[Passage]
     formulation: Formulation
     sag: np.ndarray | None = None
@@ -142,7 +145,8 @@ def plan_run(case: Case) -> RunPlan:
     # (docs/performance.md: accuracy and cost against the full eigenproblem)
     basis = modal_basis(linear, CRITICAL_BASIS_RATIO * search, min_modes=CRITICAL_BASIS_MODES)
     found = critical_speeds(linear, max_speed=search, basis=basis)
+    judged = judged_criticals(linear, found, basis)
     phases = (trip,) if trip is not None and trip < duration else ()
-    passages = passages_within_reach(found.forward, times, nominal, phases)
+    passages = passages_within_reach(judged.speed, times, nominal, phases)
     formulation = choose_formulation(case, model, (low, top), basis, sag)
-    return RunPlan(model, law, load, times, nominal, found, passages, formulation, sag)
+    return RunPlan(model, law, load, times, nominal, found, judged, passages, formulation, sag)

@@ -25,12 +25,13 @@ amplitudes ``X`` of ``x = Re(X e^{i psi})`` are stored as ``_real`` and ``_imag`
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import h5py
 import numpy as np
 
+from ..analysis.criticals import judged_criticals
 from ..analysis.modal import critical_speeds
 from ..analysis.reduction import modal_basis
 from ..analysis.response import (
@@ -49,7 +50,7 @@ from ..analysis.response import (
     steady_whirl,
 )
 from ..analysis.statics import about_equilibrium
-from ..analysis.verdict import passages_within_reach
+from ..analysis.verdict import WHIRL_NAMES, passages_within_reach
 from ..errors import CaseError
 from ..files.h5io import as_array, atomic_h5, dataset, read_string_attr, string_attr
 from ..files.readers import open_result
@@ -137,15 +138,15 @@ def compute_response(case: Case) -> ResponseResult:
     base = base_speeds(case)
     top = float(base.max())
     basis = modal_basis(model, CRITICAL_BASIS_RATIO * top, min_modes=CRITICAL_BASIS_MODES)
-    found = critical_speeds(model, max_speed=top, basis=basis)
-    forward = found.whirl > 0
-    criticals, zetas = found.speed[forward], found.damping_ratio[forward]
+    judged = judged_criticals(model, critical_speeds(model, max_speed=top, basis=basis), basis)
+    criticals, zetas = judged.speed, judged.damping_ratio
     speeds = speed_grid(base, criticals, zetas)
     whirl = steady_whirl(model, speeds)
     load = load_from_case(case)
 
     load_torque = load_curve(load)
-    found_resonances = resonances(model, whirl, criticals, zetas, load_torque, case.verdict.band, basis)
+    found_resonances = resonances(model, whirl, criticals, zetas, load_torque, case.verdict.band, basis,
+                                  judged.whirl, judged.crossing)
     loads = load_torque(speeds)
 
     law = _drive_law(case, model.spin_inertia)
@@ -166,17 +167,51 @@ def compute_response(case: Case) -> ResponseResult:
         prediction = predict(speeds, drives - loads - whirl.resistive_torque, net_torque, criticals, reach, start)
         scale = capture_unbalance_scale(speeds, whirl.resistive_torque, drives - loads, criticals, start)
     nonlinear = None
-    if case.response.nonlinear:
-        nonlinear = nonlinear_response(case, model, criticals, top, reach, load_torque, drive_torque)
+    near = near_the_drive(found_resonances, reach, drive_torque)
+    if case.response.nonlinear or (case.model.order == 4 and near.size):
+        traced = np.arange(criticals.size) if case.response.nonlinear else near
+        nonlinear = nonlinear_response(case, model, criticals, top, reach, load_torque, drive_torque, traced)
+        if nonlinear.prediction is not None:
+            prediction = order4_prediction(prediction, nonlinear, reach)
     return ResponseResult(
         model.mesh.z, whirl, found_resonances, reach, drives, loads, prediction, scale,
         case.response.operating_speed, nonlinear,
     )
 
 
+HARDENING_REACH = 0.25
+"""At order 4, the branch of a critical within reach is traced by default when its linear pass torque is within
+this fraction of the drive torque: the hardening can move the answer there (it moved the paper rotor's 3rd
+critical at 4.2 g by 1.5 %: 0.0990 to 0.1005 N m against a 0.1 N m drive); far from the drive it cannot."""
+
+
+def near_the_drive(resonances: list[Resonance], reach: np.ndarray, drive_torque) -> np.ndarray:
+    """Indices (0-based) of the criticals within reach whose linear pass torque is within ``HARDENING_REACH``
+    of the drive's torque at the critical (none without a torque drive)."""
+    if drive_torque is None:
+        return np.zeros(0, dtype=int)
+    near = [k for k, (r, inside) in enumerate(zip(resonances, reach))
+            if inside and abs(r.pass_torque / float(drive_torque(np.array([r.speed]))[0]) - 1.0) <= HARDENING_REACH]
+    return np.array(near, dtype=int)
+
+
+def order4_prediction(linear: Prediction, nonlinear: NonlinearResult, reach: np.ndarray) -> Prediction:
+    """The prediction of the order-4 model: a rising spin meets the criticals in turn, each weighed on its
+    order-4 branch where it was traced and on the linear response elsewhere."""
+    traced = {r.index: r for r in nonlinear.resonances}
+    order4 = nonlinear.prediction
+    for k in (int(i) + 1 for i in np.flatnonzero(reach)):
+        if k in traced and order4.outcome == "captured" and order4.captured_index == k:
+            return replace(order4, model="order 4")
+        if k not in traced and linear.outcome == "captured" and linear.captured_index == k:
+            return linear
+    return Prediction("passed", model="order 4")
+
+
 def nonlinear_response(case: Case, model: RotorModel, criticals: np.ndarray, top: float, reach: np.ndarray,
-                       load_torque, drive_torque) -> NonlinearResult:
-    """Order-4 whirl branches through every forward critical speed (rad/s) up to ``top``, and their prediction.
+                       load_torque, drive_torque, traced: np.ndarray) -> NonlinearResult:
+    """Order-4 whirl branches through the critical speeds (rad/s) numbered ``traced`` (0-based), up to ``top``,
+    and their prediction.
 
     Each branch starts at ``(1 - verdict.band)`` times the critical speed from the linear Galerkin
     whirl and is continued to the top of the critical's resonance region (at most ``top``), on the
@@ -200,17 +235,17 @@ def nonlinear_response(case: Case, model: RotorModel, criticals: np.ndarray, top
         )
     edges = resonance_edges(criticals)
     found = [
-        nonlinear_resonance(model, k + 1, critical, min(edges[k + 1], top), case.verdict.band, case.run.cutoff_ratio,
-                            load_torque)
-        for k, critical in enumerate(criticals)
+        nonlinear_resonance(model, k + 1, criticals[k], min(edges[k + 1], top), case.verdict.band,
+                            case.run.cutoff_ratio, load_torque)
+        for k in map(int, traced)
     ]
     prediction = None
     if drive_torque is not None:
-        prediction = Prediction("passed")
-        for resonance, inside in zip(found, reach):
+        prediction = Prediction("passed", model="order 4")
+        for resonance in found:
             speed = resonance.capture_speed(drive_torque(resonance.branch.speed))
-            if inside and np.isfinite(speed) and speed >= case.drive.initial_speed:
-                prediction = Prediction("captured", resonance.index, speed)
+            if reach[resonance.index - 1] and np.isfinite(speed) and speed >= case.drive.initial_speed:
+                prediction = Prediction("captured", resonance.index, speed, "order 4")
                 break
     note = ("order 4, 1X harmonic balance on the kept modes plus the linear share of the dropped ones; "
             "stability by the fold rule")
@@ -235,6 +270,8 @@ def summary(result: ResponseResult) -> dict:
             {
                 "index": r.index,
                 "speed": r.speed,
+                "whirl": WHIRL_NAMES[r.whirl],
+                "crossing": r.crossing,
                 "peak_speed": float(r.peak_speed[r.peak_node]),
                 "peak_amplitude": float(r.peak_amplitude[r.peak_node]),
                 "peak_node": r.peak_node + 1,
@@ -259,6 +296,7 @@ def _prediction_json(prediction: Prediction | None) -> dict | None:
         "outcome": prediction.outcome,
         "captured_index": prediction.captured_index or None,
         "captured_speed": _finite_or_none(prediction.captured_speed),
+        "model": prediction.model,
     }
 
 
@@ -308,6 +346,7 @@ def write_response(path: str | Path, case: Case, result: ResponseResult) -> None
         string_attr(f, "outcome", "none" if p is None else p.outcome)
         f.attrs["captured_index"] = 0 if p is None else p.captured_index
         f.attrs["captured_speed"] = np.nan if p is None else p.captured_speed
+        string_attr(f, "prediction_model", "none" if p is None else p.model)
         f.attrs["operating_speed"] = np.nan if result.operating_speed is None else result.operating_speed
         f.attrs["units"] = "captured_speed, operating_speed: rad/s; captured_index: 1"
 
@@ -335,6 +374,8 @@ def write_response(path: str | Path, case: Case, result: ResponseResult) -> None
         columns = {
             "speed": (_column(len(rs), [r.speed for r in rs]), "rad/s"),
             "damping_ratio": (_column(len(rs), [r.damping_ratio for r in rs]), "1"),
+            "whirl": (np.array([r.whirl for r in rs], dtype=np.int8), "1"),
+            "crossing": (_column(len(rs), [r.crossing for r in rs]), "rad/s"),
             "peak_speed": (_column(len(rs), [r.peak_speed[r.peak_node] for r in rs]), "rad/s"),
             "peak_amplitude": (_column(len(rs), [r.peak_amplitude[r.peak_node] for r in rs]), "m"),
             "peak_node": (np.array([r.peak_node + 1 for r in rs], dtype=int), "1"),
@@ -439,7 +480,8 @@ def read_response(path: str | Path) -> ResponseFile:
             phase=as_array(f["phase"]),
             criticals={name: as_array(ds) for name, ds in f["criticals"].items()},
             prediction=Prediction(
-                read_string_attr(f, "outcome"), int(f.attrs["captured_index"]), float(f.attrs["captured_speed"])
+                read_string_attr(f, "outcome"), int(f.attrs["captured_index"]), float(f.attrs["captured_speed"]),
+                read_string_attr(f, "prediction_model") if "prediction_model" in f.attrs else "linear",
             ),
             operating_speed=float(f.attrs["operating_speed"]),
             drive_torque=as_array(f["drive_torque"]),

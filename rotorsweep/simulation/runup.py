@@ -137,7 +137,8 @@ def run_case(
     problem.warm_up()
     basis_scale = float(np.max(np.abs(dyn.basis)))
     atol = problem.absolute_tolerance(case.run.atol, basis_scale, formulation.rate_scale)
-    tracker = PassageTracker(found.forward, plan.passages, case.verdict.band)
+    judged = plan.judged
+    tracker = PassageTracker(judged.speed, plan.passages, case.verdict.band, judged.whirl, judged.crossing)
     sampler = Sampler(problem, formulation.residual, model.bearings, formulation.static_residual)
     vibration = StaticOffset(plan.sag, model.bearings)
     chunk_samples = max(1, int(round(case.run.chunk * case.run.output_rate)))
@@ -150,7 +151,7 @@ def run_case(
         writer.write_header(case_to_toml(case), case_hash(case), formulation.method, formulation.integrator,
                             dyn.size if formulation.method == "modal" else 0, formulation.cutoff,
                             formulation.completeness)
-        writer.write_criticals(found.forward, found.backward)
+        writer.write_criticals(found.forward, found.backward, judged)
         if plan.sag is not None:
             writer.write_static(model.gravity, vibration.sag, vibration.bearing_force)
             f["critical_speeds"].attrs["description"] = (
@@ -199,7 +200,7 @@ def run_case(
 
 def weigh_capture(plan: RunPlan, case: Case, verdict: Verdict, end: float, tripped) -> SteadyBalance:
     """The steady torque balance ahead of a run captured at ``verdict.captured_index`` that ended at ``end`` (s)."""
-    critical = float(plan.criticals.forward[verdict.captured_index - 1])
+    critical = float(plan.judged.speed[verdict.captured_index - 1])
     drive = (lambda speeds: np.zeros(np.shape(speeds))) if tripped(end) else steady_torque(plan.law, end)
     model = plan.model if plan.sag is None else linearised(plan.model, plan.sag)
     return balance_ahead(model, verdict.captured_index, critical, verdict.final_speed, case.verdict.band,

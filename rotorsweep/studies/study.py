@@ -193,6 +193,7 @@ class PassageFigures:
     passed: bool
     peak_amplitude: float  # m
     peak_bearing_load: float  # N
+    whirl: int = 1  # of the critical's mode: 1 forward, -1 backward, 0 planar
 
 
 @dataclass(frozen=True)
@@ -217,7 +218,7 @@ class Row:
         return self.outcome in COMPLETED
 
     def passed_at(self, critical: int) -> bool:
-        """Whether the run passed forward critical speed number ``critical`` going up (1 = lowest)."""
+        """Whether the run passed critical speed number ``critical`` going up (1 = lowest)."""
         figures = self.passages.get((critical, 1))
         return figures is not None and figures.passed
 
@@ -229,9 +230,9 @@ def row_from_run(run: RunFile) -> Row:
     if v is None:
         return row
     passages = {
-        (int(k), int(d)): PassageFigures(float(speed), bool(passed), float(amplitude), float(load))
-        for k, d, speed, passed, amplitude, load in zip(
-            v.index, v.direction, v.criticals, v.passed, v.peak_amplitude, v.peak_bearing_load, strict=True
+        (int(k), int(d)): PassageFigures(float(speed), bool(passed), float(amplitude), float(load), int(whirl))
+        for k, d, speed, passed, amplitude, load, whirl in zip(
+            v.index, v.direction, v.criticals, v.passed, v.peak_amplitude, v.peak_bearing_load, v.whirl, strict=True
         )
     }
     return Row(

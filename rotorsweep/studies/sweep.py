@@ -41,7 +41,7 @@ from .study import (
     write_csv,
 )
 
-PER_PASSAGE = (("critical_speed", "critical", "rad/s"), ("peak_amplitude", "peak", "m"),
+PER_PASSAGE = (("critical_speed", "critical", "rad/s"), ("whirl", "whirl", "1"), ("peak_amplitude", "peak", "m"),
                ("peak_bearing_load", "bearing_load", "N"))
 """The summary's per-passage columns: the figure, the column's name and its unit."""
 PENDING = Row("pending")  # the row of a point not finished yet
@@ -94,7 +94,7 @@ def build_study(path: str | Path, vary: Sequence[str], zipped: bool = False, ove
 
 
 def per_passage_columns(rows: Sequence[Row], figure: str, name: str, units: str) -> list[Column]:
-    """One column of ``figure`` per passage (a forward critical speed, numbered as in the run files, met
+    """One column of ``figure`` per passage (a critical speed, numbered as in the run files, met
     going up, or going down: ``_down``) that any row judged."""
     passages = sorted({p for row in rows for p in row.passages}, key=lambda p: (-p[1], p[0]))
     columns = []

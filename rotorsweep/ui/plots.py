@@ -22,6 +22,7 @@ from typing import TYPE_CHECKING, TypeVar
 import numpy as np
 
 from ..analysis.modal import ModalAnalysis
+from ..analysis.verdict import WHIRL_NAMES
 from ..errors import CaseError, InputError
 from ..files.readers import BoundaryTable, SpinHistory, TorqueHistory, case_title
 from ..rotor.case import value_text
@@ -318,10 +319,10 @@ def plot_campbell(modal: ModalAnalysis, rpm: bool = False, title: str = "", ax=N
     fig.colorbar(ScalarMappable(norm, COLORMAP), ax=ax, label="damping ratio ζ (1)")
     for order, color in zip(ORDERS, ("black", GREY), strict=True):
         ax.plot(x, order * x, color=color, lw=1, label=f"{order}X")
-    ax.plot(s.forward * factor, s.forward * factor, "o", color="black", label="forward critical speeds")
-    ax.plot(s.backward * factor, s.backward * factor, "o", mfc="white", color="black",
-            label="backward critical speeds")
-    for number, critical in enumerate(s.forward * factor, start=1):
+    excited, quiet = s.speed[s.excited] * factor, s.speed[~s.excited] * factor
+    ax.plot(excited, excited, "o", color="black", label="1X crossings the unbalance excites")
+    ax.plot(quiet, quiet, "o", mfc="white", color="black", label="1X crossings it does not excite")
+    for number, critical in enumerate(excited, start=1):
         ax.annotate(f"{number}: {critical:.0f}", (critical, critical), xytext=(6, -12), textcoords="offset points",
                     fontsize="small")
     ax.set_xlim(x.min(), x.max())
@@ -337,15 +338,15 @@ def plot_campbell(modal: ModalAnalysis, rpm: bool = False, title: str = "", ax=N
 
 
 def plot_modes(modal: ModalAnalysis, title: str = "", ax=None):
-    """Deformed centreline of the mode shape at each forward critical speed against z (Figs 6-8)."""
+    """Deformed centreline of the mode shape at each 1X crossing the unbalance excites against z (Figs 6-8)."""
     s = modal.critical_speeds
-    forward = np.flatnonzero(s.whirl > 0)
-    if not forward.size:
-        raise NothingToPlot("no forward critical speed up to the Campbell diagram's top speed")
+    excited = np.flatnonzero(s.excited)
+    if not excited.size:
+        raise NothingToPlot("no 1X crossing that the unbalance excites up to the Campbell diagram's top speed")
     (ax,) = _axes(ax, title)
-    for number, index in enumerate(forward, start=1):
+    for number, index in enumerate(excited, start=1):
         ax.plot(modal.z, centreline(s.mode_shape[index]), marker="o", ms=3,
-                label=f"critical {number} ({s.speed[index]:.1f} rad/s)")
+                label=f"critical {number} ({s.speed[index]:.1f} rad/s, {WHIRL_NAMES[int(s.whirl[index])]})")
     ax.axhline(0.0, color=GREY, lw=0.8)
     ax.set_xlabel("axial position z (m)")
     ax.set_ylabel("normalised deflection (1)")

@@ -12,13 +12,14 @@ from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
+import numpy as np
 from rich import box
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 from rich.table import Table
 from rich.text import Text
 
-from ..analysis.verdict import Verdict
+from ..analysis.verdict import WHIRL_NAMES, Verdict
 from ..files.readers import case_title, shorten
 from ..files.results import RunFile
 from ..progress import ProgressCallback
@@ -104,9 +105,13 @@ def _state(verdict: Verdict, k: int) -> Text:
     return Text("not passed", style="yellow")
 
 
+WHIRL_SHORT = {"forward": "fwd", "backward": "bwd", "planar": "plan"}
+"""The whirl sense of a critical's mode, as the verdict table shows it."""
+
 VERDICT_COLUMNS = (
     Column("#", "", lambda v, k: f"{v.index[k]}{'↓' if v.direction[k] < 0 else ''}"),
     Column("speed", "rad/s", lambda v, k: f"{v.criticals[k]:.2f}"),
+    Column("whirl", "", lambda v, k: WHIRL_SHORT[WHIRL_NAMES[int(v.whirl[k])]]),
     Column("speed", "rpm", lambda v, k: f"{v.criticals[k] * RPM_PER_RAD_S:.0f}", detail=True),
     Column("verdict", "", _state),
     Column("passage", "s", lambda v, k: _fmt(v.passage_time[k], ".3f")),
@@ -123,9 +128,16 @@ VERDICT_COLUMNS = (
 def verdict_table(verdict: Verdict, title: str = "", all_columns: bool = False) -> Table:
     """Per-critical verdict in :data:`VERDICT_COLUMNS` (without the detail columns unless ``all_columns``).
 
+    The whirl column is shown when a critical is not forward (anisotropic supports); with the detail
+    columns it then takes the place of the speed in rpm.
+
     Narrow enough for an 80-column terminal; the ``title`` (user text) is shown as written, shortened.
     """
     columns = [c for c in VERDICT_COLUMNS if all_columns or not c.detail]
+    if np.all(verdict.whirl > 0):  # every critical forward (an isotropic rotor): the whirl column says nothing
+        columns = [c for c in columns if c.name != "whirl"]
+    elif all_columns:  # room for the whirl in 80 columns: the speed is in rad/s already
+        columns = [c for c in columns if c.unit != "rpm"]
     heading = Text(shorten(title)) if title else None
     table = Table(title=heading, box=box.SIMPLE_HEAD, collapse_padding=True, pad_edge=False)
     for column in columns:
@@ -206,34 +218,30 @@ def modes_table(result: ModalAnalysis) -> Table:
 
 
 def response_table(result: ResponseResult) -> Table:
-    """Per forward critical speed: peak, amplification factor, separation margin, torques, reach."""
+    """Per critical speed: its whirl, peak, amplification factor, separation margin, torques, reach."""
     table = Table(title=f"Steady 1X unbalance response up to {result.whirl.speed.max():.6g} rad/s",
                   box=box.SIMPLE_HEAD, collapse_padding=True, pad_edge=False)
-    headers = (("#", ""), ("ω_c", "rad/s"), ("N_c", "rad/s"), ("peak", "mm"), ("node", ""), ("AF", ""), ("SM", "%"),
-               ("T_res max", "mN m"), ("pass", "mN m"), ("reach", ""))
+    headers = (("#", ""), ("ω_c", "rad/s"), ("whirl", ""), ("N_c", "rad/s"), ("peak", "mm"), ("node", ""), ("AF", ""),
+               ("SM", "%"), ("T_res max", "mN m"), ("pass", "mN m"), ("reach", ""))
     for name, unit in headers:  # units below the names: the table fits in 80 columns
         table.add_column(f"{name}\n({unit})" if unit else name, justify="right")
     for r, reach in zip(result.resonances, result.within_reach):
         n = r.peak_node
         table.add_row(
-            str(r.index), f"{r.speed:.1f}", f"{r.peak_speed[n]:.1f}", f"{r.peak_amplitude[n] * 1e3:.4f}", str(n + 1),
+            str(r.index), f"{r.speed:.1f}", WHIRL_SHORT[WHIRL_NAMES[r.whirl]], f"{r.peak_speed[n]:.1f}",
+            f"{r.peak_amplitude[n] * 1e3:.4f}", str(n + 1),
             _fmt(r.amplification_factor[n], ".3g"), _fmt(r.separation_margin(result.operating_speed), ".3g"),
             f"{r.resistive_torque_peak * 1e3:.4g}", f"{r.pass_torque * 1e3:.4g}", "yes" if reach else "no",
         )
     p = result.prediction
-    if result.nonlinear is not None:
-        q = result.nonlinear.prediction
-        if q is not None and q.outcome == "captured":
-            extra = f"; order 4: captured at critical {q.captured_index}, {q.captured_speed:.2f} rad/s"
-        else:
-            extra = f"; {result.nonlinear.note}" if q is None else "; order 4: passed"
-    else:
-        extra = ""
+    nonlinear = result.nonlinear
+    extra = f"; {nonlinear.note}" if nonlinear is not None and nonlinear.prediction is None else ""
     if p is None:
         table.caption = "no drive torque: no run-up prediction"
     elif p.outcome == "captured":
-        table.caption = f"prediction: captured at critical {p.captured_index}, {p.captured_speed:.2f} rad/s"
+        table.caption = (f"prediction ({p.model}): captured at critical {p.captured_index}, "
+                         f"{p.captured_speed:.2f} rad/s")
     else:
-        table.caption = "prediction: passed every critical speed within reach"
+        table.caption = f"prediction ({p.model}): passed every critical speed within reach"
     table.caption += extra
     return table

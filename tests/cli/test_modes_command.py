@@ -42,9 +42,10 @@ def test_modes_file_round_trips_with_units_and_case(tmp_path, paper_result):
         assert case_from_dict(tomllib.loads(f.attrs["case"])) == case
         datasets = []
         f.visititems(lambda name, obj: datasets.append(obj) if isinstance(obj, h5py.Dataset) else None)
-        assert len(datasets) == 22
+        assert len(datasets) == 24  # critical_speeds/forward_content and /excited among them
         assert [d.name for d in datasets if "units" not in d.attrs] == []
         np.testing.assert_array_equal(f["critical_speeds/forward"], result.critical_speeds.forward)
+        np.testing.assert_array_equal(f["critical_speeds/excited"], result.critical_speeds.whirl > 0)  # isotropic
         assert f["campbell/mode_shape_real"].shape == (13, 8, 11, 4)
     campbell = xr.open_dataset(path, engine="h5netcdf", group="campbell")
     assert campbell["frequency"].dims == ("speed", "mode")
@@ -67,7 +68,8 @@ def test_modes_command_json_and_table(tmp_path):
     assert result.exit_code == 0, result.output
     summary = json.loads(result.stdout)
     assert set(summary) == {"natural_frequencies", "critical_speeds"}
-    assert set(summary["critical_speeds"]) == {"forward", "backward"}
+    assert set(summary["critical_speeds"]) == {"forward", "backward", "excited"}
+    assert summary["critical_speeds"]["excited"] == summary["critical_speeds"]["forward"]  # isotropic
     np.testing.assert_allclose(summary["natural_frequencies"][::2], TABLE3, rtol=2e-3)
     assert summary["critical_speeds"]["forward"] == sorted(summary["critical_speeds"]["forward"])
     assert read_modes(out).campbell.speed.size == 5

@@ -187,7 +187,7 @@ def test_campbell_plot_draws_every_branch_coloured_by_damping(files):
     assert bar.get_ylabel() == "damping ratio ζ (1)"
     one_x = next(line for line in ax.lines if line.get_label() == "1X")
     np.testing.assert_allclose(one_x.get_ydata(), c.speed)
-    marked = next(line for line in ax.lines if line.get_label() == "forward critical speeds")
+    marked = next(line for line in ax.lines if line.get_label() == "1X crossings the unbalance excites")
     np.testing.assert_allclose(marked.get_xdata(), modal.critical_speeds.forward)
     assert_units(fig)
     rpm = plot_campbell(modal, rpm=True).axes[0]

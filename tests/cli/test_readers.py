@@ -371,12 +371,13 @@ def test_a_long_unbroken_title_is_shortened(good, tmp_path):
 # --- the verdict table in 80 columns -----------------------------------------------------------
 
 
-def verdict(count: int = 3) -> Verdict:
+def verdict(count: int = 3, whirl: list[int] | None = None) -> Verdict:
     """A verdict with wide values: 4-digit speeds, a capture and a criticial not passed."""
     rows = np.arange(count)
     return Verdict(
         outcome="captured", index=rows + 1, direction=np.where(rows == 3, -1, 1),
         criticals=np.array([166.2, 304.1, 1054.31, 2733.4])[rows],
+        whirl=np.array(whirl or [1] * count), crossing=np.array([166.2, 304.1, 1054.31, 2733.4])[rows],
         passed=rows == 0, passage_time=np.where(rows == 0, 12.345, np.nan), peak_amplitude=np.full(count, 2.9e-3),
         peak_node=np.full(count, 12), peak_time=np.full(count, 29.9), peak_speed=np.full(count, 1054.3),
         peak_bearing_load=np.full(count, 1234.5), peak_bearing=np.full(count, 2),
@@ -399,6 +400,15 @@ def test_verdict_table_fits_80_columns_with_units_below_the_names(all_columns):
     assert ("(rpm)" in text) == all_columns
     assert all(word in text for word in ("passed", "captured", "not", "1054.31", "1234.5", "(N)", "4↓"))
     assert ("not passed" in text) != all_columns  # with every column, the two words wrap onto two lines
+
+
+@pytest.mark.parametrize("all_columns", [False, True])
+def test_the_whirl_of_backward_and_planar_criticals_fits_80_columns(all_columns):
+    """Anisotropic supports: a whirl column tells which critical is forward, backward or planar."""
+    text = rendered(verdict_table(verdict(4, whirl=[1, -1, 0, 1]), title="Table 2", all_columns=all_columns))
+    assert "…" not in text and max(map(len, text.splitlines())) <= 80
+    assert all(word in text for word in ("whirl", "fwd", "bwd", "plan", "1054.31", "(N)"))
+    assert "whirl" not in rendered(verdict_table(verdict(4), all_columns=all_columns))  # all forward: no news
 
 
 def test_one_more_column_still_fits_80_columns(monkeypatch):

@@ -91,8 +91,9 @@ def test_cli_json_report(tmp_path, jeffcott):
     assert report["outcome"] == "passed" and report["captured"] is None
     assert len(report["criticals"]) == 1
     critical = report["criticals"][0]
-    assert set(critical) == {"index", "direction", "speed", "passed", "passage_time", "peak_amplitude", "peak_node",
-                             "peak_speed", "peak_bearing_load", "peak_bearing"}
+    assert set(critical) == {"index", "direction", "speed", "whirl", "crossing", "passed", "passage_time",
+                             "peak_amplitude", "peak_node", "peak_speed", "peak_bearing_load", "peak_bearing"}
+    assert critical["whirl"] == "forward"
     assert critical["index"] == 1 and critical["passed"] is True and critical["peak_node"] in (1, 2, 3)
     assert critical["peak_bearing"] in (1, 2) and report["stop_time"] is None
     with h5py.File(out, "r") as f:

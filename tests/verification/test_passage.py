@@ -155,7 +155,9 @@ def test_torque_below_the_peak_resistive_torque_is_captured(simulate, jeffcott, 
     if fraction < 1:
         balance = brentq(lambda w: float(rotor.resistive_torque(w)) - torque, 0.3 * rotor.omega, peak_speed)
         assert res.summary.outcome == "captured"
-        assert verdict.criticals == pytest.approx([rotor.omega_d], rel=1e-4)
+        # zeta = 0.1: the critical is the peak of the orbit, w_n / sqrt(1 - 2 zeta^2), beside the crossing w_d
+        assert verdict.criticals == pytest.approx([rotor.omega / np.sqrt(1 - 2 * rotor.zeta**2)], rel=1e-4)
+        assert verdict.crossing == pytest.approx([rotor.omega_d], rel=1e-4)
         assert verdict.captured_index == verdict.index[0] == 1
         assert verdict.final_speed == pytest.approx(balance, rel=1e-3)
         assert abs(verdict.spin_acceleration) < 0.1 * verdict.nominal_acceleration
