@@ -493,6 +493,9 @@ NEWTON_TOLERANCE = 1e-10
 """Newton stops when the correction is below this fraction of the orbit (and of the speed)."""
 NEWTON_STEPS = 12
 
+RESONANCE_STEP = 0.25
+"""Largest speed step of the continuation near a resonance, in its half-width or its distance to the critical."""
+
 
 def isotropic_bearings(bearings: Bearings) -> bool:
     """Whether every bearing's stiffness and damping are of the rotation-invariant form ``[[a, b], [-b, a]]``."""
@@ -562,7 +565,8 @@ def _complex(y: np.ndarray) -> np.ndarray:
 
 
 def trace_whirl(dynamics, start: float, stop: float, initial: np.ndarray, amplitude_scale: float,
-                step: float = 0.01, max_step: float = 0.1, max_points: int = 4000) -> WhirlBranch:
+                step: float = 0.01, max_step: float = 0.1, max_points: int = 4000,
+                resonance: tuple[float, float] | None = None) -> WhirlBranch:
     """Pseudo-arclength continuation of :func:`whirl_balance` in the speed from ``start`` to ``stop`` (rad/s).
 
     Unknowns ``z = (Re H, Im H, W)``, scaled by ``amplitude_scale`` (m, the size of the resonant
@@ -571,7 +575,10 @@ def trace_whirl(dynamics, start: float, stop: float, initial: np.ndarray, amplit
     predictor a ``step`` along it, the corrector chord iterations (that Jacobian) on ``R = 0`` and
     ``t . (z - z_p) = 0``, with the step grown 1.5 x after each converged step (up to ``max_step``)
     and halved after a failure.  It goes through the folds of a hardening resonance, where ``dW/ds``
-    changes sign.
+    changes sign.  With ``resonance = (speed, half_width)`` (rad/s, the linear critical and its
+    ``zeta omega``) no step moves the speed by more than ``RESONANCE_STEP`` times the larger of the
+    half-width and the distance to the critical: far from it the whirl is small and the steps long,
+    and a sharp resonance (a half-width of 0.03 rad/s at 350 rad/s) would be stepped over.
     """
     scale = np.append(np.full(2 * initial.size, amplitude_scale), start)
 
@@ -611,14 +618,19 @@ def trace_whirl(dynamics, start: float, stop: float, initial: np.ndarray, amplit
             null = null if null[-1] > 0 else -null
         else:
             null = null if null @ tangent > 0 else -null
+        advance = step
+        if resonance is not None:
+            critical, half_width = resonance
+            reach = RESONANCE_STEP * max(half_width, abs(z[-1] * start - critical))
+            advance = min(step, reach / max(abs(null[-1]) * start, 1e-300))
         for _ in range(20):
-            guess = z + step * null
+            guess = z + advance * null
             candidate, converged = newton(guess, jac, null, guess)
             if not converged:
                 candidate, converged = newton(guess, None, null, guess)
             if converged:
                 break
-            step *= 0.5
+            step = advance = 0.5 * advance
         else:
             raise ValueError(f"continuation stalled at {z[-1] * start:g} rad/s")
         z, tangent = candidate, null
@@ -637,15 +649,19 @@ class NonlinearResonance:
     """The nonlinear whirl branch through forward critical ``index`` and what a rising spin meets on it.
 
     ``amplitude`` (m, nodes) m, the major semi-axes on the branch (kept modes plus the linear
-    share of the dropped ones); ``rising`` the leading points a slowly rising spin follows: up to
-    the first fold (where it jumps down), or the whole branch.  ``pass_torque`` (N m) is the
-    largest ``T_res + T_load`` on them.
+    share of the dropped ones); ``resistive_torque`` (N m) at its points, the same whirl's: the
+    branch's torque on the kept modes plus what the dropped modes' share adds to the dissipation,
+    ``T_lin(x_kept + r) - T_lin(x_kept)`` (:func:`resistive_torque`, with ``r`` the full linear
+    response minus the Galerkin one), so that in the linear limit it is the full model's ``T_res``
+    exactly; ``rising`` the leading points a slowly rising spin follows: up to the first fold (where
+    it jumps down), or the whole branch.  ``pass_torque`` (N m) is the largest ``T_res + T_load`` on them.
     """
 
     index: int
     branch: WhirlBranch
     amplitude: np.ndarray
     load_torque: np.ndarray
+    resistive_torque: np.ndarray
 
     @property
     def rising(self) -> slice:
@@ -670,7 +686,7 @@ class NonlinearResonance:
 
     @property
     def pass_torque(self) -> float:
-        return float(np.max((self.branch.resistive_torque + self.load_torque)[self.rising]))
+        return float(np.max((self.resistive_torque + self.load_torque)[self.rising]))
 
     def capture_speed(self, drive_torque: np.ndarray) -> float:
         """First speed (rad/s) on the rising path where ``drive_torque`` (N m per point) meets ``T_res + T_load``.
@@ -678,7 +694,7 @@ class NonlinearResonance:
         Linear interpolation between branch points; NaN if the drive stays above.
         """
         speeds = self.branch.speed[self.rising]
-        net = (drive_torque - self.branch.resistive_torque - self.load_torque)[self.rising]
+        net = (drive_torque - self.resistive_torque - self.load_torque)[self.rising]
         falling = np.flatnonzero(net <= 0.0)
         if not falling.size:
             return float("nan")
@@ -689,8 +705,9 @@ class NonlinearResonance:
 
 
 def nonlinear_resonance(model: RotorModel, index: int, critical: float, stop: float, band: float,
-                        cutoff_ratio: float, load_torque: SpeedFunction) -> NonlinearResonance:
-    """The order-4 whirl branch through forward critical ``index`` (1-based) at ``critical`` rad/s.
+                        cutoff_ratio: float, load_torque: SpeedFunction, damping_ratio: float) -> NonlinearResonance:
+    """The order-4 whirl branch through critical ``index`` (1-based) at ``critical`` rad/s, whose mode has
+    ``damping_ratio`` (1): the continuation resolves its half-width.
 
     It starts at ``(1 - band)`` times the critical speed from the linear Galerkin whirl and is
     continued up to ``stop`` (rad/s), on the modes below ``cutoff_ratio`` times ``stop``, as a
@@ -705,11 +722,14 @@ def nonlinear_resonance(model: RotorModel, index: int, critical: float, stop: fl
     to_modal = basis.T @ model.linear_mass()  # the basis is mass-normalised
     ends = np.array([start, critical])
     linear = to_modal @ (ends[:, None] ** 2 * unit_response(model, ends, basis)).T
-    branch = trace_whirl(dynamics, start, stop, linear[:, 0], float(np.abs(linear[:, 1]).max()))
+    branch = trace_whirl(dynamics, start, stop, linear[:, 0], float(np.abs(linear[:, 1]).max()),
+                         resonance=(critical, damping_ratio * critical))
     w = branch.speed
     dropped = w[:, None] ** 2 * (unit_response(model, w) - unit_response(model, w, basis))
-    amplitude = translation_axes(branch.modal @ basis.T + dropped)
-    return NonlinearResonance(index, branch, amplitude, load_torque(w))
+    kept = branch.modal @ basis.T
+    amplitude = translation_axes(kept + dropped)
+    share = resistive_torque(model, w, kept + dropped) - resistive_torque(model, w, kept)
+    return NonlinearResonance(index, branch, amplitude, load_torque(w), branch.resistive_torque + share)
 
 
 # --- the steady balance ahead of a run that ends near a critical speed ---------------------------
@@ -718,9 +738,10 @@ BALANCE_POINTS = 201
 """Speeds of the linear resistive torque from a run's final speed to the top of its critical's band."""
 
 
-def balance_ahead(model: RotorModel, index: int, critical: float, speed: float, band: float, cutoff_ratio: float,
-                  drive_torque: SpeedFunction, load_torque: SpeedFunction) -> SteadyBalance:
-    """The steady balance from ``speed`` to ``critical (1 + band)`` (rad/s) ahead of a spin near ``critical``.
+def balance_ahead(model: RotorModel, index: int, critical: float, damping_ratio: float, speed: float, band: float,
+                  cutoff_ratio: float, drive_torque: SpeedFunction, load_torque: SpeedFunction) -> SteadyBalance:
+    """The steady balance from ``speed`` to ``critical (1 + band)`` (rad/s) ahead of a spin near ``critical``
+    (whose mode has ``damping_ratio``, 1).
 
     ``T_res`` is the order-4 whirl branch's on its rising path where the model is of order 4 on
     constant isotropic bearings without gravity (the linear one there is too low to tell a held spin from a
@@ -732,13 +753,14 @@ def balance_ahead(model: RotorModel, index: int, critical: float, speed: float, 
     circular = isotropic_bearings(model.bearings) and not model.bearings.tabulated and model.gravity is None
     if model.order == 4 and circular:
         try:
-            resonance = nonlinear_resonance(model, index, critical, top, band, cutoff_ratio, load_torque)
+            resonance = nonlinear_resonance(model, index, critical, top, band, cutoff_ratio, load_torque,
+                                            damping_ratio)
         except ValueError:  # no branch traced: weighed against the linear resistance below
             resonance = None
         if resonance is not None:
             rising = resonance.rising  # beyond its end (a fold) a rising spin drops to the low branch and passes
             w = resonance.branch.speed[rising]
-            held = (resonance.branch.resistive_torque + resonance.load_torque)[rising]
+            held = (resonance.resistive_torque + resonance.load_torque)[rising]
             ahead = w >= speed
             if np.count_nonzero(ahead) >= 2:
                 net = drive_torque(w[ahead]) - held[ahead]

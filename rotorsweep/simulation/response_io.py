@@ -170,7 +170,7 @@ def compute_response(case: Case) -> ResponseResult:
     near = near_the_drive(found_resonances, reach, drive_torque)
     if case.response.nonlinear or (case.model.order == 4 and near.size):
         traced = np.arange(criticals.size) if case.response.nonlinear else near
-        nonlinear = nonlinear_response(case, model, criticals, top, reach, load_torque, drive_torque, traced)
+        nonlinear = nonlinear_response(case, model, criticals, zetas, top, reach, load_torque, drive_torque, traced)
         if nonlinear.prediction is not None:
             prediction = order4_prediction(prediction, nonlinear, reach)
     return ResponseResult(
@@ -208,10 +208,10 @@ def order4_prediction(linear: Prediction, nonlinear: NonlinearResult, reach: np.
     return Prediction("passed", model="order 4")
 
 
-def nonlinear_response(case: Case, model: RotorModel, criticals: np.ndarray, top: float, reach: np.ndarray,
-                       load_torque, drive_torque, traced: np.ndarray) -> NonlinearResult:
-    """Order-4 whirl branches through the critical speeds (rad/s) numbered ``traced`` (0-based), up to ``top``,
-    and their prediction.
+def nonlinear_response(case: Case, model: RotorModel, criticals: np.ndarray, zetas: np.ndarray, top: float,
+                       reach: np.ndarray, load_torque, drive_torque, traced: np.ndarray) -> NonlinearResult:
+    """Order-4 whirl branches through the critical speeds (rad/s; their modes' damping ratios ``zetas``) numbered
+    ``traced`` (0-based), up to ``top``, and their prediction.
 
     Each branch starts at ``(1 - verdict.band)`` times the critical speed from the linear Galerkin
     whirl and is continued to the top of the critical's resonance region (at most ``top``), on the
@@ -236,7 +236,7 @@ def nonlinear_response(case: Case, model: RotorModel, criticals: np.ndarray, top
     edges = resonance_edges(criticals)
     found = [
         nonlinear_resonance(model, k + 1, criticals[k], min(edges[k + 1], top), case.verdict.band,
-                            case.run.cutoff_ratio, load_torque)
+                            case.run.cutoff_ratio, load_torque, zetas[k])
         for k in map(int, traced)
     ]
     prediction = None
@@ -307,7 +307,7 @@ def _nonlinear_json(nonlinear: NonlinearResult) -> dict:
         criticals.append({
             "index": r.index, "peak_speed": speed, "peak_amplitude": peak, "peak_node": node + 1,
             "jump_down_speed": _finite_or_none(r.jump_down_speed), "jump_up_speed": _finite_or_none(r.jump_up_speed),
-            "resistive_torque_peak": float(r.branch.resistive_torque[r.rising].max()), "pass_torque": r.pass_torque,
+            "resistive_torque_peak": float(r.resistive_torque[r.rising].max()), "pass_torque": r.pass_torque,
         })
     return {"note": nonlinear.note, "criticals": criticals, "prediction": _prediction_json(nonlinear.prediction)}
 
@@ -422,7 +422,7 @@ def _write_nonlinear(group: h5py.Group, nonlinear: NonlinearResult) -> None:
         dataset(g, "point", np.arange(b.speed.size), "1", ("point",))
         _put(g, "speed", b.speed, "rad/s", ("point",))
         _put(g, "amplitude", r.amplitude, "m", ("point", "node"))
-        _put(g, "resistive_torque", b.resistive_torque, "N m", ("point",))
+        _put(g, "resistive_torque", r.resistive_torque, "N m", ("point",))
         _put(g, "stable", b.stable.astype(np.int8), "1 (1 stable, 0 unstable: the fold rule)", ("point",))
 
 

@@ -200,10 +200,11 @@ def run_case(
 
 def weigh_capture(plan: RunPlan, case: Case, verdict: Verdict, end: float, tripped) -> SteadyBalance:
     """The steady torque balance ahead of a run captured at ``verdict.captured_index`` that ended at ``end`` (s)."""
-    critical = float(plan.judged.speed[verdict.captured_index - 1])
+    k = verdict.captured_index - 1
+    critical, zeta = float(plan.judged.speed[k]), float(plan.judged.damping_ratio[k])
     drive = (lambda speeds: np.zeros(np.shape(speeds))) if tripped(end) else steady_torque(plan.law, end)
     model = plan.model if plan.sag is None else linearised(plan.model, plan.sag)
-    return balance_ahead(model, verdict.captured_index, critical, verdict.final_speed, case.verdict.band,
+    return balance_ahead(model, verdict.captured_index, critical, zeta, verdict.final_speed, case.verdict.band,
                          case.run.cutoff_ratio, drive, load_curve(plan.load))
 
 

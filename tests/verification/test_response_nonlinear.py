@@ -29,8 +29,8 @@ def test_small_unbalance_nonlinear_branch_is_the_linear_response(tmp_path):
     """0.3 g on the paper rotor: the order-4 whirl is the linear one (the hardening goes like amplitude^2).
 
     Orbits within 1e-3 of the full linear response at the branch's speeds, no folds, and the
-    branch's torque (the spin equation on the kept modes) within 2e-3 of the linear ``T_res``'s peak
-    (measured 1.2e-3 on the flanks): the dropped modes' dissipation is not in the spin equation.
+    branch's resistive torque, with the dropped modes' share of the dissipation, within 2e-4 of the
+    linear ``T_res``'s peak (the kept modes' alone: 1.2e-3 on the flanks).
     """
     case, result = paper_nonlinear("unbalance.0.mass=3e-4")
     write_response(tmp_path / "r.h5", case, result)
@@ -44,7 +44,7 @@ def test_small_unbalance_nonlinear_branch_is_the_linear_response(tmp_path):
         error = np.abs(r.amplitude - linear.major).max(axis=1) / scale
         assert error.max() < 1e-3, error.max()
         peak = linear.resistive_torque.max()
-        np.testing.assert_allclose(r.branch.resistive_torque, linear.resistive_torque, rtol=0, atol=2e-3 * peak)
+        np.testing.assert_allclose(r.resistive_torque, linear.resistive_torque, rtol=0, atol=2e-4 * peak)
         assert r.branch.folds.size == 0 and r.branch.stable.all()
         assert r.branch.speed[0] == pytest.approx(0.85 * result.resonances[r.index - 1].speed)
 
@@ -91,13 +91,31 @@ def test_nonlinear_prediction_is_the_captured_run_of_the_paper_rotor(tmp_path):
     hardening just above it; the branch's torque predicts that speed within 0.1 %, the linear one 1 % low."""
     case, result = paper_nonlinear("unbalance.0.mass=20e-3", "run.duration=12.0")
     summary_ = run_case(case, tmp_path / "run.h5")
-    predicted = result.nonlinear.prediction
+    predicted = result.prediction
+    linear = paper_nonlinear("unbalance.0.mass=20e-3", "run.duration=12.0", "model.order=2")[1].prediction
     print(f"measured: 20 g: run {summary_.outcome} at {summary_.verdict.final_speed:.3f} rad/s; order-4 prediction "
-          f"{predicted.captured_speed:.3f}, linear {result.prediction.captured_speed:.3f} rad/s")
+          f"{predicted.captured_speed:.3f}, linear {linear.captured_speed:.3f} rad/s")
     assert summary_.outcome == "captured" and summary_.verdict.captured_index == 2
+    assert predicted.model == "order 4" and predicted == result.nonlinear.prediction
     assert predicted.outcome == "captured" and predicted.captured_index == 2
     assert predicted.captured_speed == pytest.approx(summary_.verdict.final_speed, rel=1e-3)
-    assert result.prediction.captured_speed < 0.995 * summary_.verdict.final_speed
+    assert linear.model == "linear" and linear.captured_speed < 0.995 * summary_.verdict.final_speed
+
+
+@pytest.mark.slow
+def test_at_order_4_response_predicts_with_the_order_4_model_by_default():
+    """4.2 g, T = 0.1 N m, default keys: the linear pass torque of the 3rd critical (0.0990 N m) is below the
+    drive and the order-4 one (0.1005 N m) above it, so only the order-4 model gives the run's answer
+    (captured at the 3rd, test_slow_passage_at_order_4_is_weighed_on_the_hardening_branch).  Its branch is
+    traced by default, and only its: the others' linear pass torques are more than 25 % from the drive."""
+    result = compute_response(load_case(PAPER_CASE, ["unbalance.0.mass=4.2e-3"]))
+    assert [r.index for r in result.nonlinear.resonances] == [3]
+    assert result.resonances[2].pass_torque < 0.1 < result.nonlinear.resonances[0].pass_torque
+    p = result.prediction
+    assert (p.outcome, p.captured_index, p.model) == ("captured", 3, "order 4")
+    assert summary(result)["prediction"]["model"] == "order 4"
+    light = compute_response(load_case(PAPER_CASE))  # 3 g: every pass torque far from the drive
+    assert light.nonlinear is None and light.prediction.model == "linear"
 
 
 @pytest.mark.slow
