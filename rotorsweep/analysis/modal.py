@@ -279,6 +279,12 @@ def _spectrum(ops: _StateOperators, speeds: np.ndarray) -> _Spectrum:
     return _Spectrum(speed=speeds, eigenvalue=eigenvalue, shape=shape, available=available)
 
 
+def state_operator(model: RotorModel, speeds: np.ndarray, basis: np.ndarray | None = None) -> np.ndarray:
+    """``A(Omega)`` (mass-normalised first-order operator) stacked over ``speeds`` (rad/s), of the model or of
+    its projection on a mass-normalised ``basis``."""
+    return _state_operators(model, basis).at(np.asarray(speeds, dtype=float))
+
+
 def modes_below(model: RotorModel, frequency: float, speed: float, basis: np.ndarray | None = None) -> int:
     """Number of oscillating modes whose damped natural frequency at spin ``speed`` is ``<= frequency`` (rad/s).
 

@@ -10,6 +10,12 @@ kept until the steady response so corrected is complete within ``run.completenes
 across the run's speeds.  Removing them removes the stiffness that would otherwise hold the
 explicit steps at their stability limit (docs/performance.md).  ``method = "full"`` integrates
 every finite-element DOF with the implicit Radau method.
+
+``integrator = "auto"`` looks at the stiffness of the reduced damped system: where the fastest
+eigenvalue of its first-order operator at the run's speeds exceeds ``STIFF_RATIO`` times the modal
+cutoff (heavy dampers on light bearing nodes make overdamped modes far faster than any kept
+oscillation), an explicit step would be held at that eigenvalue's stability limit, and the run is
+integrated with Radau instead of DOP853.
 """
 
 from __future__ import annotations
@@ -20,7 +26,7 @@ import numpy as np
 
 from ..analysis.criticals import JudgedCriticals, judged_criticals
 from ..analysis.dynamics import RotorDynamics, reduce, rigid_spin
-from ..analysis.modal import CriticalSpeeds, critical_speeds, modes_below
+from ..analysis.modal import CriticalSpeeds, critical_speeds, modes_below, state_operator
 from ..analysis.reduction import ResidualResponse, complete_basis, modal_basis
 from ..analysis.statics import linearised, static_equilibrium, static_sag
 from ..analysis.transient import RunupProblem, integrate
@@ -33,6 +39,11 @@ CRITICAL_BASIS_RATIO = 5.0  # critical speeds of a run are found on the modes be
 CRITICAL_BASIS_MODES = 24  # ... and on this many modes at least
 RESIDUAL_RANGE = 1.05  # the residual table reaches this x the top nominal speed
 NOMINAL_SAMPLES = 2000  # samples of the rigid rotor's speed over the run (reach and phases)
+STIFF_RATIO = 10.0
+"""The reduced system is stiff, and integrated implicitly, when its fastest eigenvalue |lambda| exceeds this x the
+cutoff (rad/s).  The shipped cases are at 0.5 (paper) and 1.3 (fluid-film bearings); a heavily damped shaft kept
+complete to 1e-4 is at 5000, where DOP853 took 232,634 right-hand sides for 0.05 s and Radau 113
+(docs/performance.md)."""
 
 
 @dataclass(frozen=True)
@@ -73,8 +84,8 @@ def choose_formulation(
     """
     method = "modal" if case.run.method == "auto" else case.run.method
     integrator = case.run.integrator
-    if integrator == "auto":
-        integrator = "DOP853" if method == "modal" else "Radau"
+    if integrator == "auto" and method != "modal":
+        integrator = "Radau"
     held = sag is not None and bool(np.any(sag))
     low, top = speed_range
     if method != "modal":
@@ -89,11 +100,20 @@ def choose_formulation(
         min_modes=max(2, spinning), sag=sag if held else None,
     )
     dyn = reduce(model, reduced.basis)
+    if integrator == "auto":
+        stiff = fastest_eigenvalue(linear, reduced.basis, (low, top)) > STIFF_RATIO * cutoff
+        integrator = "Radau" if stiff else "DOP853"
     if not held:
         return Formulation(method, integrator, cutoff, dyn, cutoff, reduced.residual, reduced.completeness)
     rest = static_equilibrium(dyn, start=reduced.basis.T @ (linear.linear_mass() @ sag))  # mass-normalised modes
     return Formulation(method, integrator, cutoff, dyn, cutoff, reduced.residual, reduced.completeness, rest,
                        sag - dyn.lateral(rest))
+
+
+def fastest_eigenvalue(model: RotorModel, basis: np.ndarray, speed_range: tuple[float, float]) -> float:
+    """The largest ``|lambda|`` (1/s) of the linear first-order operator projected on ``basis``, at the
+    lowest and the highest speed of ``speed_range`` (rad/s): what holds an explicit step at its limit."""
+    return float(np.abs(np.linalg.eigvals(state_operator(model, np.array(speed_range, dtype=float), basis))).max())
 
 
 def nominal_speed(model: RotorModel, law: DriveLaw, load: SpinLoad, trip_time: float | None,
