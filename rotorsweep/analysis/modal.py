@@ -387,7 +387,7 @@ def critical_speeds(
         eigenvalue, shape = mode_at(root, reference)
         zeta = -eigenvalue.real / abs(eigenvalue)
         if zeta < RESONANT_DAMPING:
-            content = forward_content(ops, root, eigenvalue)
+            content = forward_content(ops, root, eigenvalue, shape)
             found.append((root, zeta, tracked.frequency[-1, j], shape, content))
     found.sort(key=lambda item: item[0])
     shapes = np.array([f[3] for f in found], dtype=complex).reshape(len(found), model.n_dofs)
@@ -401,7 +401,7 @@ def critical_speeds(
     )
 
 
-def forward_content(ops: _StateOperators, speed: float, eigenvalue: complex) -> float:
+def forward_content(ops: _StateOperators, speed: float, eigenvalue: complex, shape: np.ndarray) -> float:
     """How much of the mode with ``eigenvalue`` at spin ``speed`` (rad/s) a forward 1X force excites (0 to 1).
 
     A force ``f e^{i Omega t}`` enters ``z' = A z + [0; L^-1 f] e^{i Omega t}``; mode ``k`` takes the share
@@ -412,8 +412,16 @@ def forward_content(ops: _StateOperators, speed: float, eigenvalue: complex) -> 
     over the nodes: 1 for a forward circular mode, 0 for a backward one on isotropic supports (which
     the unbalance cannot excite), 1/2 for a planar one.  Where along the shaft the unbalance sits is
     left out on purpose: a study moves it, and the list of criticals must not depend on it.
+
+    A degenerate eigenvalue (isotropic supports without gyroscopic coupling of the mode: a Jeffcott
+    rotor's translation; the test of :func:`_circularise`) has no unique left eigenvector; its right
+    eigenvectors ``shape`` (physical, n_dofs) have been circularised, and the content is that of their
+    orbit, ``(1 + s) / 2`` with ``s`` the :func:`orbit_sense`: 1 forward, 0 backward.
     """
     values, left = scipy.linalg.eig(ops.at(np.array([speed]))[0], left=True, right=False)
+    scale = np.abs(values).max()
+    if np.count_nonzero(np.abs(values - eigenvalue) <= np.finfo(float).eps * scale**2 / abs(eigenvalue)) > 1:
+        return float(0.5 * (1.0 + orbit_sense(shape)))
     w = left[:, int(np.argmin(np.abs(values - eigenvalue)))]
     n = ops.back.shape[1]
     force_shape = ops.back @ w[n:]
