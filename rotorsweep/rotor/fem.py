@@ -1,10 +1,11 @@
-"""Cubic Hermite beam elements evaluated at Gauss points (paper eqs 23-30).
+"""Beam elements evaluated at Gauss points (paper eqs 23-30): the DOF vocabulary and the global fields.
 
 Each node carries four lateral degrees of freedom, ordered ``(u, v, phi, theta)``;
 the axial displacement ``w`` is zero (axial rigidity) and the spin angle ``psi``
 is one rigid-body unknown for the whole rotor (torsional rigidity), so neither is
-interpolated here.  Euler-Bernoulli kinematics tie the rotations to the slopes:
-``theta = du/dz`` and ``phi = -dv/dz``.
+interpolated here.  A beam element (``rotor.elements``) interpolates one bending plane on
+``(deflection, rotation)``; the xz plane is ``(u, theta)`` and the yz plane ``(v, -phi)``, the
+signs of Euler-Bernoulli kinematics ``theta = du/dz`` and ``phi = -dv/dz``.
 
 The functions return *interpolation matrices*: row ``k`` maps the global lateral
 vector ``x`` to a field value at Gauss point ``k``, so every energy integral is a
@@ -16,6 +17,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+
+from .elements import BeamElement
 
 
 @dataclass(frozen=True)
@@ -63,32 +66,39 @@ def nodal(x: np.ndarray, component: int) -> np.ndarray:
     return x[..., component::DOFS_PER_NODE]
 
 
-def hermite(xi: np.ndarray, length: float | np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Cubic Hermite shape functions of eq 28 and their first and second z-derivatives.
+@dataclass(frozen=True)
+class GaussPoints:
+    """Gauss-Legendre points of all elements: local coordinates ``xi`` (q,) in [0, 1] of one element, and
+    per point its position ``z`` (m), quadrature ``weight`` (m, scaled by the element Jacobian) and ``element``."""
 
-    ``xi`` are local coordinates in [0, 1]; the result arrays have shape ``xi.shape + (4,)``
-    with columns for ``(u_r, theta_r, u_s, theta_s)``.
-    """
-    xi = np.asarray(xi, dtype=float)
-    le = np.asarray(length, dtype=float)[..., None]
-    x = xi[..., None]
-    n = np.concatenate(
-        [1 - 3 * x**2 + 2 * x**3, (x - 2 * x**2 + x**3) * le, 3 * x**2 - 2 * x**3, (x**3 - x**2) * le], axis=-1
+    xi: np.ndarray
+    z: np.ndarray
+    weight: np.ndarray
+    element: np.ndarray
+
+
+def gauss_points(node_z: np.ndarray, points_per_element: int = GAUSS_POINTS) -> GaussPoints:
+    """The ``points_per_element`` Gauss-Legendre points of every element between nodes at ``node_z`` (m)."""
+    node_z = np.asarray(node_z, dtype=float)
+    le = np.diff(node_z)
+    gp, gw = np.polynomial.legendre.leggauss(points_per_element)
+    xi = 0.5 * (gp + 1.0)
+    return GaussPoints(
+        xi=xi,
+        z=(node_z[:-1, None] + xi[None, :] * le[:, None]).ravel(),
+        weight=(0.5 * gw[None, :] * le[:, None]).ravel(),
+        element=np.repeat(np.arange(le.size), xi.size),
     )
-    dn = np.concatenate(
-        [(-6 * x + 6 * x**2) / le, 1 - 4 * x + 3 * x**2, (6 * x - 6 * x**2) / le, 3 * x**2 - 2 * x], axis=-1
-    )
-    d2n = np.concatenate([(-6 + 12 * x) / le**2, (-4 + 6 * x) / le, (6 - 12 * x) / le**2, (6 * x - 2) / le], axis=-1)
-    return n, dn, d2n
 
 
 @dataclass(frozen=True)
 class GaussInterpolation:
     """Fields at the Gauss points of all elements, as matrices acting on the lateral vector.
 
-    ``u, v`` deflections (m), ``theta, phi`` rotations (rad) and ``dtheta, dphi`` curvatures
-    (1/m), each of shape ``(n_points, n_dofs)``; ``z`` positions (m) and ``weight`` quadrature
-    weights (m, already scaled by the element Jacobian) of shape ``(n_points,)``;
+    ``u, v`` deflections (m), ``theta, phi`` rotations (rad), ``dtheta, dphi`` curvatures
+    (1/m) and, for a shear-deformable element, ``gamma_x = du/dz - theta`` and ``gamma_y = dv/dz + phi``
+    shear strains (rad; None otherwise), each of shape ``(n_points, n_dofs)``; ``z`` positions (m) and
+    ``weight`` quadrature weights (m, already scaled by the element Jacobian) of shape ``(n_points,)``;
     ``element`` the element index of every point.
     """
 
@@ -101,22 +111,28 @@ class GaussInterpolation:
     z: np.ndarray
     weight: np.ndarray
     element: np.ndarray
+    gamma_x: np.ndarray | None = None
+    gamma_y: np.ndarray | None = None
 
 
-def gauss_interpolation(node_z: np.ndarray, points_per_element: int = GAUSS_POINTS) -> GaussInterpolation:
-    """Interpolation matrices at ``points_per_element`` Gauss-Legendre points of every element.
+def gauss_interpolation(node_z: np.ndarray, beam: BeamElement, shear_parameter: np.ndarray | None = None,
+                        points_per_element: int = GAUSS_POINTS) -> GaussInterpolation:
+    """Interpolation matrices of ``beam`` (``rotor.elements``) at ``points_per_element`` Gauss points per element.
 
-    The xz-plane field uses eq 28 on ``(u, theta)``; the yz-plane field uses eq 29, i.e. the
-    same functions with the rotation columns negated because ``phi = -dv/dz``.
+    The xz-plane field puts the element's plane functions on ``(u, theta)`` (eq 28); the yz-plane field
+    puts them on ``(v, -phi)`` (eq 29), i.e. the same functions with the rotation columns negated and
+    ``phi = -rotation``.  ``shear_parameter`` (n_elements,) is ``Phi = 12 EI / (kappa G A L^2)`` of each
+    element, for a shear-deformable element.
     """
     node_z = np.asarray(node_z, dtype=float)
     n_elements = node_z.size - 1
     le = np.diff(node_z)
-    gp, gw = np.polynomial.legendre.leggauss(points_per_element)
-    xi = 0.5 * (gp + 1.0)
-    n, dn, d2n = hermite(np.broadcast_to(xi, (n_elements, xi.size)), le[:, None])
+    points = gauss_points(node_z, points_per_element)
+    xi, element = points.xi, points.element
+    phi = np.zeros(n_elements) if shear_parameter is None else np.asarray(shear_parameter, dtype=float)
+    plane = beam.plane_fields(np.broadcast_to(xi, (n_elements, xi.size)), le[:, None], phi[:, None])
+    w, beta, curvature = plane.deflection, plane.rotation, plane.curvature
 
-    element = np.repeat(np.arange(n_elements), xi.size)
     rows = np.arange(element.size)
     first = DOFS_PER_NODE * element  # first DOF of the element's left node
     n_dofs = DOFS_PER_NODE * node_z.size
@@ -132,14 +148,17 @@ def gauss_interpolation(node_z: np.ndarray, points_per_element: int = GAUSS_POIN
         return out
 
     xz, yz = (U, THETA), (V, PHI)
+    shear = plane.shear
     return GaussInterpolation(
-        u=scatter(n, xz, (1.0, 1.0)),
-        theta=scatter(dn, xz, (1.0, 1.0)),
-        dtheta=scatter(d2n, xz, (1.0, 1.0)),
-        v=scatter(n, yz, (1.0, -1.0)),
-        phi=scatter(-dn, yz, (1.0, -1.0)),
-        dphi=scatter(-d2n, yz, (1.0, -1.0)),
-        z=(node_z[:-1, None] + xi[None, :] * le[:, None]).ravel(),
-        weight=(0.5 * gw[None, :] * le[:, None]).ravel(),
+        u=scatter(w, xz, (1.0, 1.0)),
+        theta=scatter(beta, xz, (1.0, 1.0)),
+        dtheta=scatter(curvature, xz, (1.0, 1.0)),
+        v=scatter(w, yz, (1.0, -1.0)),
+        phi=scatter(-beta, yz, (1.0, -1.0)),
+        dphi=scatter(-curvature, yz, (1.0, -1.0)),
+        z=points.z,
+        weight=points.weight,
         element=element,
+        gamma_x=None if shear is None else scatter(shear, xz, (1.0, 1.0)),
+        gamma_y=None if shear is None else scatter(shear, yz, (1.0, -1.0)),
     )

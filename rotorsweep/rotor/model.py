@@ -8,7 +8,8 @@ vectorised sum evaluates every energy of eqs 15, 16 and 21.  The constant matric
 the 2nd-order (linear) parts of those energies:
 
 * ``mass``: ``1/2 x' M x = 1/2 sum_k [m (u'^2 + v'^2) + J_t (theta'^2 + phi'^2)]`` (eqs 15-16),
-* ``stiffness``: ``1/2 x' K x = 1/2 sum_k EI (theta_z^2 + phi_z^2)`` (eq 21) plus bearings,
+* ``stiffness``: ``1/2 x' K x = 1/2 sum_k EI (theta_z^2 + phi_z^2)`` (eq 21), plus
+  ``1/2 sum_k kappa G A (gamma_x^2 + gamma_y^2)`` for a Timoshenko shaft (``shaft_stiffness``), plus bearings,
 * ``spin_coupling`` ``S``: ``sum_k J_p theta_k phi_dot_k = x' S' x_dot`` (eq 15), whose
   skew part ``G = S - S'`` is the gyroscopic matrix: ``M x_dd + (C + psi_dot G) x_dot + K x = F``.
 """
@@ -21,7 +22,8 @@ import numpy as np
 
 from ..errors import CaseError
 from .case import Case
-from .fem import DOFS_PER_NODE, PHI, THETA, U, V, dof, gauss_interpolation
+from .elements import ELEMENTS
+from .fem import DOFS_PER_NODE, PHI, THETA, U, V, dof, gauss_interpolation, gauss_points
 from .mesh import Mesh, build_mesh
 
 
@@ -31,7 +33,8 @@ class InertiaPoints:
 
     ``mass`` (kg), ``transverse`` and ``polar`` (kg m^2), ``bending`` (EI times the weight,
     N m^3) and ``axial`` (EA times the weight, N m) include the quadrature weight, so a point
-    sum is the integral over the shaft.
+    sum is the integral over the shaft.  A shear-deformable element adds the shear strains
+    ``gamma_x, gamma_y`` (rad) and ``shear`` (kappa G A times the weight, N m); they are None otherwise.
     """
 
     u: np.ndarray
@@ -45,6 +48,9 @@ class InertiaPoints:
     polar: np.ndarray
     bending: np.ndarray
     axial: np.ndarray
+    gamma_x: np.ndarray | None = None
+    gamma_y: np.ndarray | None = None
+    shear: np.ndarray | None = None
 
 
 @dataclass(frozen=True)
@@ -238,17 +244,47 @@ def section_properties(outer: np.ndarray, inner: np.ndarray) -> tuple[np.ndarray
     return np.pi * (outer**2 - inner**2), 0.25 * np.pi * (outer**4 - inner**4)
 
 
+def shear_coefficient(outer: np.ndarray, inner: np.ndarray, poisson: float) -> np.ndarray:
+    """Timoshenko shear coefficient ``kappa`` of a hollow circle (Hutchinson 2001; docs/model.md, sect. 13).
+
+    With ``m = inner / outer``: ``kappa = 6 (1 + m^2)^2 (1 + nu)^2 / [(1 + m^2)^2 (7 + 12 nu + 4 nu^2)
+    + 4 m^2 (5 + 6 nu + 2 nu^2)]``; a solid section (``m = 0``) gives ``6 (1 + nu)^2 / (7 + 12 nu + 4 nu^2)``.
+
+    >>> float(np.round(shear_coefficient(np.array(1.0), np.array(0.0), 0.3), 4))
+    0.9252
+    """
+    m2 = (np.asarray(inner, dtype=float) / np.asarray(outer, dtype=float)) ** 2
+    nu = poisson
+    ring = (1.0 + m2) ** 2
+    denominator = ring * (7.0 + 12.0 * nu + 4.0 * nu**2) + 4.0 * m2 * (5.0 + 6.0 * nu + 2.0 * nu**2)
+    return 6.0 * ring * (1.0 + nu) ** 2 / denominator
+
+
 def _selector(n_rows: int, n_dofs: int, columns: np.ndarray) -> np.ndarray:
     rows = np.zeros((n_rows, n_dofs))
     rows[np.arange(n_rows), columns] = 1.0
     return rows
 
 
+def _shear_rigidity(case: Case, mesh: Mesh) -> np.ndarray:
+    """``kappa G A`` (N) of every element's section."""
+    material = case.material
+    area, _ = section_properties(mesh.outer_radius, mesh.inner_radius)
+    kappa = shear_coefficient(mesh.outer_radius, mesh.inner_radius, material.resolved_poisson_ratio())
+    return kappa * material.resolved_shear_modulus() * area
+
+
 def build_points(case: Case, mesh: Mesh) -> InertiaPoints:
-    """Shaft Gauss points (weighted line properties) followed by one point per disk."""
-    g = gauss_interpolation(mesh.z)
-    area, inertia = section_properties(mesh.outer_radius[g.element], mesh.inner_radius[g.element])
+    """Shaft Gauss points (weighted line properties) of the ``shaft.beam`` element followed by one point per disk."""
+    beam = ELEMENTS[case.shaft.beam]
     rho, e = case.material.density, case.material.youngs_modulus
+    shear_rigidity = _shear_rigidity(case, mesh) if beam.shear_deformable else None
+    shear_parameter = None
+    if shear_rigidity is not None:
+        _, element_inertia = section_properties(mesh.outer_radius, mesh.inner_radius)
+        shear_parameter = 12.0 * e * element_inertia / (shear_rigidity * np.diff(mesh.z) ** 2)
+    g = gauss_interpolation(mesh.z, beam, shear_parameter)
+    area, inertia = section_properties(mesh.outer_radius[g.element], mesh.inner_radius[g.element])
     w = g.weight
 
     disks = case.disk
@@ -257,6 +293,10 @@ def build_points(case: Case, mesh: Mesh) -> InertiaPoints:
     select = {c: _selector(n_disks, n_dofs, dof(nodes, c)) for c in (U, V, PHI, THETA)}
     zeros = np.zeros((n_disks, n_dofs))
     lumped = lambda attr: np.array([getattr(d, attr) for d in disks], dtype=float)  # noqa: E731
+    shear = {}
+    if shear_rigidity is not None:
+        shear = dict(gamma_x=np.vstack([g.gamma_x, zeros]), gamma_y=np.vstack([g.gamma_y, zeros]),
+                     shear=np.concatenate([w * shear_rigidity[g.element], np.zeros(n_disks)]))
 
     return InertiaPoints(
         u=np.vstack([g.u, select[U]]),
@@ -270,12 +310,13 @@ def build_points(case: Case, mesh: Mesh) -> InertiaPoints:
         polar=np.concatenate([w * 2.0 * rho * inertia, lumped("polar_inertia")]),
         bending=np.concatenate([w * e * inertia, np.zeros(n_disks)]),
         axial=np.concatenate([w * e * area, np.zeros(n_disks)]),
+        **shear,
     )
 
 
 def span_weights(mesh: Mesh, n_points: int) -> np.ndarray:
     """Quadrature weight (m) of each inertia point between the outermost bearings; zero outside and at disks."""
-    g = gauss_interpolation(mesh.z)
+    g = gauss_points(mesh.z)
     bearing_z = mesh.z[list(mesh.bearing_nodes)]
     start, end = mesh.z[g.element], mesh.z[g.element + 1]  # bearings sit on nodes: elements are in or out
     inside = (start >= bearing_z.min()) & (end <= bearing_z.max())
@@ -300,6 +341,18 @@ def build_stretching(kind: str, mesh: Mesh, points: InertiaPoints) -> Stretching
 def _gram(rows: np.ndarray, weights: np.ndarray, other: np.ndarray | None = None) -> np.ndarray:
     """``rows' diag(weights) other``: the matrix of a weighted point sum of two fields."""
     return rows.T @ (weights[:, None] * (rows if other is None else other))
+
+
+def shaft_stiffness(points: InertiaPoints) -> np.ndarray:
+    """``K_shaft`` (N/m on u, v; N m/rad on phi, theta): the shaft's strain energy ``1/2 x' K_shaft x``, no bearings.
+
+    Bending ``sum_k EI_k w_k (theta_z^2 + phi_z^2)`` (eq 21) and, for a shear-deformable element,
+    shear ``sum_k kappa G A_k w_k (gamma_x^2 + gamma_y^2)`` (docs/model.md, sect. 13).
+    """
+    k = _gram(points.dtheta, points.bending) + _gram(points.dphi, points.bending)
+    if points.shear is not None:
+        k = k + _gram(points.gamma_x, points.shear) + _gram(points.gamma_y, points.shear)
+    return k
 
 
 def _coefficients(bearing, keys: tuple[str, ...], speeds: np.ndarray) -> np.ndarray:
@@ -374,7 +427,7 @@ def build_model(case: Case) -> RotorModel:
         unbalances=unbalances,
         bearings=bearings,
         mass=_gram(p.u, p.mass) + _gram(p.v, p.mass) + _gram(p.theta, p.transverse) + _gram(p.phi, p.transverse),
-        stiffness=_gram(p.dtheta, p.bending) + _gram(p.dphi, p.bending) + k_bearing,
+        stiffness=shaft_stiffness(p) + k_bearing,
         damping=c_bearing,
         spin_coupling=_gram(p.phi, p.polar, p.theta),
         order=case.model.order,

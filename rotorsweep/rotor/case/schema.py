@@ -51,11 +51,50 @@ class _Frozen(BaseModel):
     model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
 
 
+_ELASTIC_SLACK = 1e-6
+"""Relative tolerance of ``G = E / (2 (1 + nu))`` when both are given (they are rounded in data sheets)."""
+
+
 class Material(_Frozen):
-    """Isotropic, linear-elastic shaft material."""
+    """Isotropic, linear-elastic shaft material.
+
+    ``shear_modulus`` and ``poisson_ratio`` are one property given either way, ``G = E / (2 (1 + nu))``;
+    a Timoshenko shaft (``shaft.beam``) needs one of them.  ``0 <= nu < 0.5`` (so ``E/3 < G <= E/2``): the
+    range of shaft materials, where the shear coefficient (``model.shear_coefficient``) is positive.
+    """
 
     density: Real = _quantity(unit="kg/m^3", gt=0)
     youngs_modulus: Real = _quantity(unit="Pa", gt=0)
+    shear_modulus: Real | None = _quantity(None, unit="Pa", gt=0)
+    poisson_ratio: Real | None = _quantity(None, unit="1", ge=0, lt=0.5)
+
+    @model_validator(mode="after")
+    def _one_shear_modulus(self) -> Material:
+        e, g, nu = self.youngs_modulus, self.shear_modulus, self.poisson_ratio
+        if g is not None and nu is not None and not math.isclose(g, e / (2 * (1 + nu)), rel_tol=_ELASTIC_SLACK):
+            raise ValueError(
+                f"shear_modulus = {g!r} Pa and poisson_ratio = {nu!r} disagree: "
+                f"E / (2 (1 + nu)) = {e / (2 * (1 + nu))!r} Pa; give one of them"
+            )
+        if g is not None and nu is None and not e / 3 < g <= e / 2:
+            raise ValueError(
+                f"shear_modulus = {g!r} Pa gives poisson_ratio = E / (2 G) - 1 = {e / (2 * g) - 1!r}: "
+                f"expected E / 3 < G <= E / 2, {e / 3!r} to {e / 2!r} Pa (0 <= poisson_ratio < 0.5)"
+            )
+        return self
+
+    def resolved_shear_modulus(self) -> float:
+        """``G`` (Pa): ``shear_modulus``, or ``E / (2 (1 + nu))`` from ``poisson_ratio``."""
+        if self.shear_modulus is not None:
+            return self.shear_modulus
+        return self.youngs_modulus / (2.0 * (1.0 + self.poisson_ratio))
+
+    def resolved_poisson_ratio(self) -> float:
+        """``nu``: ``poisson_ratio``, or ``E / (2 G) - 1`` from ``shear_modulus``."""
+        if self.poisson_ratio is not None:
+            return self.poisson_ratio
+        return self.youngs_modulus / (2.0 * self.shear_modulus) - 1.0
+
 
 
 def _check_bore(inner_radius: float, radius: float) -> None:
@@ -89,6 +128,9 @@ class Shaft(_Frozen):
     inner_radius: Real = _quantity(0.0, unit="m", ge=0)
     elements: Int | None = Field(None, ge=1)
     section: tuple[ShaftSection, ...] = ()
+    beam: Literal["euler-bernoulli", "timoshenko"] = "euler-bernoulli"
+    """The beam element (``rotor.elements``): ``euler-bernoulli`` (the paper) or ``timoshenko`` (shear
+    deformation; needs ``material.shear_modulus`` or ``material.poisson_ratio`` and ``model.order = 2``)."""
 
     @model_validator(mode="after")
     def _one_form(self) -> Shaft:
@@ -415,6 +457,20 @@ class Case(_Frozen):
         for name in ("bearing", "disk", "unbalance"):
             for index, item in enumerate(getattr(self, name)):
                 _check_location(f"{name}.{index}", item, self.shaft)
+        return self
+
+    @model_validator(mode="after")
+    def _beam_is_derived(self) -> Case:
+        if self.shaft.beam != "timoshenko":
+            return self
+        if self.material.shear_modulus is None and self.material.poisson_ratio is None:
+            raise ValueError('shaft.beam = "timoshenko" needs material.shear_modulus (Pa) or material.poisson_ratio')
+        if self.model.order != 2:
+            raise ValueError(
+                f'shaft.beam = "timoshenko" needs model.order = 2, not {self.model.order}: the order-4 stretching '
+                "and inertia terms are derived for Euler-Bernoulli kinematics (section rotation = centre-line slope), "
+                "which shear breaks (docs/model.md, sect. 13); set model.order = 2"
+            )
         return self
 
     def require_drive(self) -> Drive:
