@@ -16,9 +16,11 @@ import numpy as np
 import pytest
 import scipy.linalg
 
+from rotors import ROOT
 from rotorsweep.analysis import modal
+from rotorsweep.analysis.statics import static_sag
 from rotorsweep.rotor import model as model_module
-from rotorsweep.rotor.case import case_from_dict
+from rotorsweep.rotor.case import case_from_dict, load_case
 from rotorsweep.rotor.fem import U, V, dof
 from rotorsweep.rotor.model import build_model, section_properties, shear_coefficient
 
@@ -117,3 +119,47 @@ def test_spinning_timoshenko_shaft_splits_like_the_exact_beam():
     np.testing.assert_allclose(forward[1:], exact(1)[1:], rtol=5e-4)
     np.testing.assert_allclose(backward[1:], exact(-1)[1:], rtol=5e-4)
     assert np.all(np.diff(forward) > 0) and np.all(np.diff(backward) < 0)
+
+
+def test_sag_under_gravity_is_the_exact_timoshenko_beam_at_the_nodes():
+    """L/D = 4 on two end springs k: ``W/(2k) + w z (L^3 - 2 L z^2 + z^3) / (24 EI) + w z (L - z) / (2 kappa G A)``.
+
+    The element solves the homogeneous static equations exactly, so with the consistent weight the nodal
+    sag is exact on any mesh (measured 1e-15 relative).
+    """
+    k, gravity = 1e9, 9.81
+    case = shaft_case(4.0, 4, k=k)
+    case["model"]["gravity"] = [0.0, -gravity]
+    model = build_model(case_from_dict(case))
+    length, z = 4.0 * 2.0 * RADIUS, model.mesh.z
+    area, inertia = section_properties(np.asarray(RADIUS), np.asarray(0.0))
+    kappa = float(shear_coefficient(np.asarray(RADIUS), np.asarray(0.0), NU))
+    w = RHO * area * gravity
+    truth = -(w * length / (2 * k) + w * z * (length**3 - 2 * length * z**2 + z**3) / (24 * E * inertia)
+              + w * z * (length - z) / (2 * kappa * G * area))
+    sag = static_sag(model)
+    np.testing.assert_allclose(sag[dof(np.arange(z.size), V)], truth, rtol=1e-9)
+    shear_share = (w * length**2 / (8 * kappa * G * area)) / -truth[2]
+    assert shear_share > 0.02  # the shear deflection is a visible part of the sag at this L/D
+
+
+def test_energy_ledger_closes_for_a_timoshenko_run(simulate, flexible):
+    """A torque-driven run of the paper's shaft as a Timoshenko beam (order 2, dampers, cross-coupling):
+    drive work - dissipated = Delta(T + U) within 1e-6 of the drive work."""
+    case = flexible(order=2, damping=20.0, kxy=2e3, drive={"kind": "torque", "torque": 0.1, "initial_speed": 150.0},
+                    run={"duration": 0.5, "rtol": 1e-10, "atol": 1e-12})
+    case["shaft"]["beam"] = "timoshenko"
+    case["material"]["poisson_ratio"] = 0.33
+    e = simulate(case).energy
+    stored = e["kinetic"] + e["potential"] - e["kinetic"][0] - e["potential"][0]
+    error = np.max(np.abs(stored - (e["drive_work"] - e["load_work"] - e["dissipated"])))
+    assert error < 1e-6 * np.max(np.abs(e["drive_work"]))
+
+
+def test_stubby_rotor_case_is_below_its_euler_bernoulli_twin():
+    """cases/stubby_rotor.toml: the first forward critical speed 1 % to 5 % below the same rotor's Euler-Bernoulli one."""
+    case = load_case(ROOT / "cases" / "stubby_rotor.toml")
+    twin = case.model_copy(update={"shaft": case.shaft.model_copy(update={"beam": "euler-bernoulli"})})
+    criticals = [modal.critical_speeds(build_model(c), case.modes.max_speed) for c in (case, twin)]
+    first = [c.speed[c.whirl > 0][0] for c in criticals]
+    assert 0.01 < 1.0 - first[0] / first[1] < 0.05
