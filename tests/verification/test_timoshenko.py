@@ -70,7 +70,7 @@ def test_pinned_frequencies_converge_to_the_exact_timoshenko_beam(slenderness):
     """Modes 1-3, at 8, 16 and 32 elements: upper bounds, the error falling ~4x per halving (h^2).
 
     The shear strain is constant on an element, so its error is O(h) and the frequencies' O(h^2)
-    (measured ratios 3.9-4.6); docs/verification.md gives the table.
+    (measured ratios 4.0-5.5); docs/model.md, sect. 13 gives the table.
     """
     length = slenderness * 2.0 * RADIUS
     exact = exact_pinned(np.arange(1, 4), length)
@@ -109,7 +109,8 @@ def test_euler_bernoulli_limit_as_the_shear_rigidity_grows(monkeypatch, factor):
 
 
 def test_spinning_timoshenko_shaft_splits_like_the_exact_beam():
-    """Forward and backward first whirl at 0 to 3000 rad/s, stiff bearings (L/D = 5), within 5e-4 of exact."""
+    """Forward and backward first whirl at 0 to 3000 rad/s, stiff bearings (L/D = 5), within 5e-4 of exact
+    (measured 3.1e-5 to 3.2e-5: 24 elements and the bearings' 1e13 N/m compliance)."""
     length = 5.0 * 2.0 * RADIUS
     speeds = np.linspace(0.0, 3000.0, 4)
     c = modal.campbell(build_model(case_from_dict(shaft_case(5.0, 24, k=1e13))), speeds, 2)
@@ -125,7 +126,7 @@ def test_sag_under_gravity_is_the_exact_timoshenko_beam_at_the_nodes():
     """L/D = 4 on two end springs k: ``W/(2k) + w z (L^3 - 2 L z^2 + z^3) / (24 EI) + w z (L - z) / (2 kappa G A)``.
 
     The element solves the homogeneous static equations exactly, so with the consistent weight the nodal
-    sag is exact on any mesh (measured 1e-15 relative).
+    sag is exact on any mesh (measured 8e-16 relative; the shear part is 6 % of the mid-span sag).
     """
     k, gravity = 1e9, 9.81
     case = shaft_case(4.0, 4, k=k)
