@@ -150,7 +150,7 @@ def test_round_trip_of_a_sectioned_shaft_with_a_disk():
     data["disk"] = [{"node": 5, "mass": 2.0, "polar_inertia": 2e-3, "diametral_inertia": 1e-3}]
     case = case_from_dict(data)
     resolved = case_to_dict(case)
-    assert set(resolved["shaft"]) == {"section"}
+    assert set(resolved["shaft"]) == {"section", "beam"}
     assert resolved["disk"][0] == {"node": 5, **data["disk"][0]}
     assert round_trip(case) == case
 
