@@ -25,6 +25,7 @@ from pydantic import (
 from pydantic_core import PydanticCustomError
 
 from ...errors import CaseError
+from ..elements import ELEMENTS
 
 Real = Annotated[float, Strict()]
 """A float; integers are accepted, booleans and strings are not. NaN/inf are rejected by the models."""
@@ -128,9 +129,9 @@ class Shaft(_Frozen):
     inner_radius: Real = _quantity(0.0, unit="m", ge=0)
     elements: Int | None = Field(None, ge=1)
     section: tuple[ShaftSection, ...] = ()
-    beam: Literal["euler-bernoulli", "timoshenko"] = "euler-bernoulli"
-    """The beam element (``rotor.elements``): ``euler-bernoulli`` (the paper) or ``timoshenko`` (shear
-    deformation; needs ``material.shear_modulus`` or ``material.poisson_ratio`` and ``model.order = 2``)."""
+    beam: Literal[tuple(ELEMENTS)] = "euler-bernoulli"
+    """The beam element (``rotor.elements.ELEMENTS``): ``euler-bernoulli`` (the paper) or ``timoshenko``
+    (shear deformation; needs ``material.shear_modulus`` or ``material.poisson_ratio`` and ``model.order = 2``)."""
 
     @model_validator(mode="after")
     def _one_form(self) -> Shaft:
@@ -461,8 +462,15 @@ class Case(_Frozen):
 
     @model_validator(mode="after")
     def _beam_is_derived(self) -> Case:
-        if self.shaft.beam != "timoshenko":
-            return self
+        beam = ELEMENTS[self.shaft.beam]
+        material = self.material
+        if beam.shear_deformable and material.shear_modulus is None and material.poisson_ratio is None:
+            raise ValueError(f'shaft.beam = "{beam.name}" needs material.shear_modulus (Pa) or material.poisson_ratio')
+        if self.model.order not in beam.orders:
+            allowed = " or ".join(str(order) for order in beam.orders)
+            raise ValueError(f'shaft.beam = "{beam.name}" needs model.order = {allowed}, not {self.model.order}: '
+                             f"{beam.not_derived}; set model.order = {allowed}")
+        return self
         if self.material.shear_modulus is None and self.material.poisson_ratio is None:
             raise ValueError('shaft.beam = "timoshenko" needs material.shear_modulus (Pa) or material.poisson_ratio')
         if self.model.order != 2:

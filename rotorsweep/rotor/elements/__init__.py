@@ -13,7 +13,8 @@ at the left (r) and right (s) node.  It gives, at local coordinates ``xi`` in [0
 ``fem.gauss_interpolation`` places the plane's columns on ``(u, theta)`` (xz plane) and on
 ``(v, -phi)`` (yz plane) of the global vector, and ``model.build_points`` weights the fields with the
 section properties.  Adding an element is one module here and one row of ``ELEMENTS``
-(docs/architecture.md).
+(docs/architecture.md).  The case schema takes ``shaft.beam``'s choices and each element's derived
+orders from ``ELEMENTS``, so the elements load numpy only when their shape functions are called.
 """
 
 from __future__ import annotations

@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol
 
-import numpy as np
+if TYPE_CHECKING:
+    import numpy as np
 
 
 @dataclass(frozen=True)
@@ -28,6 +29,7 @@ class BeamElement(Protocol):
     name: str  # the value of shaft.beam
     shear_deformable: bool  # whether it takes a shear parameter and has a shear energy
     orders: tuple[int, ...]  # the model.order values its energies are derived for
+    not_derived: str  # why the other orders are not (the case error's reason); "" when all are
 
     def plane_fields(self, xi: np.ndarray, length: np.ndarray, shear_parameter: np.ndarray) -> PlaneFields:
         """Shape functions at ``xi`` (elements, points) of elements of ``length`` (elements, 1) m and shear

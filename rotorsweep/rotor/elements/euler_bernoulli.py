@@ -8,10 +8,12 @@ sects. 2-3).
 from __future__ import annotations
 
 from dataclasses import dataclass
-
-import numpy as np
+from typing import TYPE_CHECKING
 
 from .base import PlaneFields
+
+if TYPE_CHECKING:
+    import numpy as np
 
 
 def hermite(xi: np.ndarray, length: float | np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -20,6 +22,8 @@ def hermite(xi: np.ndarray, length: float | np.ndarray) -> tuple[np.ndarray, np.
     ``xi`` are local coordinates in [0, 1]; the result arrays have shape ``xi.shape + (4,)``
     with columns for ``(u_r, theta_r, u_s, theta_s)``.
     """
+    import numpy as np  # on first use: the case schema reads ELEMENTS and stays free of numpy
+
     xi = np.asarray(xi, dtype=float)
     le = np.asarray(length, dtype=float)[..., None]
     x = xi[..., None]
@@ -40,6 +44,7 @@ class EulerBernoulli:
     name: str = "euler-bernoulli"
     shear_deformable: bool = False
     orders: tuple[int, ...] = (2, 4)
+    not_derived: str = ""
 
     def plane_fields(self, xi: np.ndarray, length: np.ndarray, shear_parameter: np.ndarray) -> PlaneFields:
         """``hermite`` at ``xi``: deflection, slope (the rotation) and curvature; ``shear_parameter`` is unused."""

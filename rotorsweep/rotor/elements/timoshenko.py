@@ -19,10 +19,12 @@ rotation for the slope of the centre line, which shear makes two different field
 from __future__ import annotations
 
 from dataclasses import dataclass
-
-import numpy as np
+from typing import TYPE_CHECKING
 
 from .base import PlaneFields
+
+if TYPE_CHECKING:
+    import numpy as np
 
 
 @dataclass(frozen=True)
@@ -32,9 +34,13 @@ class Timoshenko:
     name: str = "timoshenko"
     shear_deformable: bool = True
     orders: tuple[int, ...] = (2,)
+    not_derived: str = ("the order-4 stretching and inertia terms are derived for Euler-Bernoulli kinematics "
+                        "(section rotation = centre-line slope), which shear breaks (docs/model.md, sect. 13)")
 
     def plane_fields(self, xi: np.ndarray, length: np.ndarray, shear_parameter: np.ndarray) -> PlaneFields:
         """The module docstring's ``w``, ``beta``, ``d beta / dz`` and ``gamma`` at ``xi``."""
+        import numpy as np  # on first use: the case schema reads ELEMENTS and stays free of numpy
+
         x = np.asarray(xi, dtype=float)[..., None]
         le = np.asarray(length, dtype=float)[..., None]
         phi = np.asarray(shear_parameter, dtype=float)[..., None]
