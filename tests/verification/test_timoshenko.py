@@ -12,17 +12,20 @@ exact constraints here (``u = v = 0`` eliminated), so the finite-element frequen
 upper bounds that converge to it.
 """
 
+import json
+
 import numpy as np
 import pytest
 import scipy.linalg
 
-from rotors import ROOT
+from rotors import ROOT, runner
 from rotorsweep.analysis import modal
 from rotorsweep.analysis.statics import static_sag
 from rotorsweep.rotor import model as model_module
 from rotorsweep.rotor.case import case_from_dict, load_case
 from rotorsweep.rotor.fem import U, V, dof
 from rotorsweep.rotor.model import build_model, section_properties, shear_coefficient
+from rotorsweep.ui import cli
 
 E, RHO, NU = 2.0e11, 7800.0, 0.3
 G = E / (2.0 * (1.0 + NU))
@@ -164,3 +167,38 @@ def test_stubby_rotor_case_is_below_its_euler_bernoulli_twin():
     criticals = [modal.critical_speeds(build_model(c), case.modes.max_speed) for c in (case, twin)]
     first = [c.speed[c.whirl > 0][0] for c in criticals]
     assert 0.01 < 1.0 - first[0] / first[1] < 0.05
+
+
+def test_bearing_tables_and_the_timoshenko_shaft_together():
+    """cases/fluid_film_bearings.toml as a Timoshenko shaft (L/D = 24): the same tabulated bearings; the frequencies
+    at rest lower than the Euler-Bernoulli shaft's, the critical speeds within 1 % of them (measured -0.17 % to
+    +0.02 %: through the speed-dependent, damped bearings a softer shaft need not lower every crossing)."""
+    case = load_case(ROOT / "cases" / "fluid_film_bearings.toml", ["shaft.beam=timoshenko",
+                                                                   "material.poisson_ratio=0.33", "model.order=2"])
+    twin = case.model_copy(update={"shaft": case.shaft.model_copy(update={"beam": "euler-bernoulli"})})
+    models = [build_model(c) for c in (case, twin)]
+    assert models[0].bearings.tabulated
+    at_rest = [modal.natural_frequencies(m)[:8] for m in models]
+    assert np.all(at_rest[0] < at_rest[1])
+    speeds = [modal.critical_speeds(m, 1500.0).speed for m in models]
+    assert speeds[0].size == speeds[1].size > 0
+    np.testing.assert_allclose(speeds[0], speeds[1], rtol=1e-2)
+
+
+def test_stubby_rotor_modes_command(tmp_path):
+    result = runner.invoke(cli.app, ["modes", str(ROOT / "cases" / "stubby_rotor.toml"), "-o", str(tmp_path / "m.h5"),
+                                     "--json", "--set", "modes.speeds=5"])
+    assert result.exit_code == 0, result.output
+    forward = json.loads(result.stdout)["critical_speeds"]["forward"]
+    assert 2500.0 < forward[0] < 2688.0  # below the Euler-Bernoulli twin's 2688.5 rad/s
+
+
+@pytest.mark.slow
+def test_stubby_rotor_run_passes_its_critical_speed(tmp_path):
+    """The shipped case end to end (about 20 s): passed, the one critical at 2625 rad/s."""
+    result = runner.invoke(cli.app, ["run", str(ROOT / "cases" / "stubby_rotor.toml"), "-o", str(tmp_path / "r.h5"),
+                                     "--json", "-q"])
+    assert result.exit_code == 0, result.output
+    summary = json.loads(result.stdout)
+    assert summary["outcome"] == "passed"
+    assert [round(c["speed"]) for c in summary["criticals"]] == [2625]
