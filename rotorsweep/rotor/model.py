@@ -274,15 +274,18 @@ def _shear_rigidity(case: Case, mesh: Mesh) -> np.ndarray:
     return kappa * material.resolved_shear_modulus() * area
 
 
+def _shear_parameter(youngs_modulus: float, mesh: Mesh, shear_rigidity: np.ndarray) -> np.ndarray:
+    """``Phi = 12 EI / (kappa G A L^2)`` of every element (docs/model.md, sect. 13)."""
+    _, inertia = section_properties(mesh.outer_radius, mesh.inner_radius)
+    return 12.0 * youngs_modulus * inertia / (shear_rigidity * np.diff(mesh.z) ** 2)
+
+
 def build_points(case: Case, mesh: Mesh) -> InertiaPoints:
     """Shaft Gauss points (weighted line properties) of the ``shaft.beam`` element followed by one point per disk."""
     beam = ELEMENTS[case.shaft.beam]
     rho, e = case.material.density, case.material.youngs_modulus
     shear_rigidity = _shear_rigidity(case, mesh) if beam.shear_deformable else None
-    shear_parameter = None
-    if shear_rigidity is not None:
-        _, element_inertia = section_properties(mesh.outer_radius, mesh.inner_radius)
-        shear_parameter = 12.0 * e * element_inertia / (shear_rigidity * np.diff(mesh.z) ** 2)
+    shear_parameter = None if shear_rigidity is None else _shear_parameter(e, mesh, shear_rigidity)
     g = gauss_interpolation(mesh.z, beam, shear_parameter)
     area, inertia = section_properties(mesh.outer_radius[g.element], mesh.inner_radius[g.element])
     w = g.weight

@@ -23,10 +23,7 @@ from .base import BeamElement, PlaneFields
 from .euler_bernoulli import EulerBernoulli
 from .timoshenko import Timoshenko
 
-ELEMENTS: dict[str, BeamElement] = {
-    "euler-bernoulli": EulerBernoulli(),
-    "timoshenko": Timoshenko(),
-}
-"""The beam elements by the value of ``shaft.beam``."""
+ELEMENTS: dict[str, BeamElement] = {element.name: element for element in (EulerBernoulli(), Timoshenko())}
+"""The beam elements by the value of ``shaft.beam`` (their ``name``)."""
 
 __all__ = ["ELEMENTS", "BeamElement", "PlaneFields"]
