@@ -11,11 +11,11 @@ across the run's speeds.  Removing them removes the stiffness that would otherwi
 explicit steps at their stability limit (docs/performance.md).  ``method = "full"`` integrates
 every finite-element DOF with the implicit Radau method.
 
-``integrator = "auto"`` looks at the stiffness of the reduced damped system: where the fastest
-eigenvalue of its first-order operator at the run's speeds exceeds ``STIFF_RATIO`` times the modal
-cutoff (heavy dampers on light bearing nodes make overdamped modes far faster than any kept
-oscillation), an explicit step would be held at that eigenvalue's stability limit, and the run is
-integrated with Radau instead of DOP853.
+``integrator = "auto"`` looks at the stiffness of the reduced damped system: an explicit step must
+resolve the fastest kept oscillation anyway; where the fastest eigenvalue of the first-order operator
+at the run's speeds exceeds ``STIFF_RATIO`` times that (heavy dampers on light bearing nodes make
+overdamped modes far faster than any kept oscillation), the explicit step would be held at that
+eigenvalue's stability limit instead, and the run is integrated with Radau rather than DOP853.
 """
 
 from __future__ import annotations
@@ -40,9 +40,9 @@ CRITICAL_BASIS_MODES = 24  # ... and on this many modes at least
 RESIDUAL_RANGE = 1.05  # the residual table reaches this x the top nominal speed
 NOMINAL_SAMPLES = 2000  # samples of the rigid rotor's speed over the run (reach and phases)
 STIFF_RATIO = 10.0
-"""The reduced system is stiff, and integrated implicitly, when its fastest eigenvalue |lambda| exceeds this x the
-cutoff (rad/s).  The shipped cases are at 0.5 (paper) and 1.3 (fluid-film bearings); a heavily damped shaft kept
-complete to 1e-4 is at 5000, where DOP853 took 232,634 right-hand sides for 0.05 s and Radau 113
+"""The reduced system is stiff, and integrated implicitly, when its fastest eigenvalue |lambda| exceeds this x its
+fastest oscillation max Im(lambda) (:func:`stiffness_ratio`).  The shipped cases are at 1.0; a heavily damped
+shaft kept complete to 1e-4 is at 79, where DOP853 took 232,634 right-hand sides for 0.05 s and Radau 113
 (docs/performance.md)."""
 
 
@@ -101,8 +101,7 @@ def choose_formulation(
     )
     dyn = reduce(model, reduced.basis)
     if integrator == "auto":
-        stiff = fastest_eigenvalue(linear, reduced.basis, (low, top)) > STIFF_RATIO * cutoff
-        integrator = "Radau" if stiff else "DOP853"
+        integrator = "Radau" if stiffness_ratio(linear, reduced.basis, (low, top)) > STIFF_RATIO else "DOP853"
     if not held:
         return Formulation(method, integrator, cutoff, dyn, cutoff, reduced.residual, reduced.completeness)
     rest = static_equilibrium(dyn, start=reduced.basis.T @ (linear.linear_mass() @ sag))  # mass-normalised modes
@@ -110,10 +109,12 @@ def choose_formulation(
                        sag - dyn.lateral(rest))
 
 
-def fastest_eigenvalue(model: RotorModel, basis: np.ndarray, speed_range: tuple[float, float]) -> float:
-    """The largest ``|lambda|`` (1/s) of the linear first-order operator projected on ``basis``, at the
-    lowest and the highest speed of ``speed_range`` (rad/s): what holds an explicit step at its limit."""
-    return float(np.abs(np.linalg.eigvals(state_operator(model, np.array(speed_range, dtype=float), basis))).max())
+def stiffness_ratio(model: RotorModel, basis: np.ndarray, speed_range: tuple[float, float]) -> float:
+    """``max |lambda| / max Im(lambda)`` (1) of the linear first-order operator projected on ``basis``, at the lowest
+    and the highest speed of ``speed_range`` (rad/s): 1 for lightly damped modes, large where an overdamped mode
+    decays far faster than any kept mode oscillates (what would hold an explicit step at its stability limit)."""
+    eigenvalues = np.linalg.eigvals(state_operator(model, np.array(speed_range, dtype=float), basis))
+    return float(np.abs(eigenvalues).max() / max(float(eigenvalues.imag.max()), np.finfo(float).tiny))
 
 
 def nominal_speed(model: RotorModel, law: DriveLaw, load: SpinLoad, trip_time: float | None,

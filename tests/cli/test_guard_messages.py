@@ -65,8 +65,8 @@ def test_the_step_estimate_is_near_the_steps_taken(tmp_path):
     [
         (["drive.torque=1e9"], "spin revolutions in run.duration = 30 s"),
         (["drive.initial_speed=1e9"], "spin revolutions"),
-        (["bearing.0.cxx=1e12"], "e+12 1/s, from the bearing stiffness or damping"),
-        (["bearing.0.cxx=1e12"], 'use run.method = "full"'),
+        (["bearing.0.cxx=1e12", "run.integrator=DOP853"], "e+12 1/s, from the bearing stiffness or damping"),
+        (["bearing.0.cxx=1e12", "run.integrator=DOP853"], 'use run.method = "full"'),
     ],
 )
 def test_an_endless_run_fails_fast_with_exit_3(tmp_path, overrides, fragment):
@@ -74,6 +74,14 @@ def test_an_endless_run_fails_fast_with_exit_3(tmp_path, overrides, fragment):
     out = tmp_path / "run.h5"
     assert_one_error_line(invoke("run", PAPER, *args, "-o", out), 3, "integration steps, more than 1e+07", fragment)
     assert not out.exists()
+
+
+def test_a_stiff_damper_is_integrated_implicitly_and_not_refused():
+    """The damper of the endless explicit run above: ``run.integrator = "auto"`` sees the stiffness and takes Radau."""
+    case = paper("bearing.0.cxx=1e12")
+    plan = plan_run(case)
+    assert plan.formulation.integrator == "Radau"
+    assert guards.effort_problem(case, guards.run_effort(plan)) is None
 
 
 def test_force_skips_the_size_and_effort_guards(tmp_path, monkeypatch):

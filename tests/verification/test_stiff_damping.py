@@ -1,7 +1,7 @@
 """Stiff damping picks its integrator: heavy dampers make the reduced system stiff, and `auto` goes implicit.
 
 A 0.6 m x r 5 mm aluminium shaft on bearings of 1e6 N/m and 8.5e3 N s/m, kept complete to 1e-4 (22 modes),
-has overdamped modes at |lambda| = 2.5e6 1/s, 5000 x its modal cutoff: DOP853 needs 232,634 right-hand
+has overdamped modes at |lambda| = 2.5e6 1/s, 79 x its fastest oscillation: DOP853 needs 232,634 right-hand
 sides for 0.05 s, Radau 113.
 """
 
@@ -13,7 +13,7 @@ import pytest
 
 from rotors import PAPER_CASE
 from rotorsweep.rotor.case import case_from_dict, load_case
-from rotorsweep.simulation.plan import STIFF_RATIO, fastest_eigenvalue, plan_run
+from rotorsweep.simulation.plan import STIFF_RATIO, plan_run, stiffness_ratio
 from rotorsweep.simulation.runup import run_case
 
 
@@ -29,17 +29,20 @@ def stiff_shaft(**run) -> dict:
     }
 
 
-def stiffness_ratio(plan) -> float:
-    f = plan.formulation
-    return fastest_eigenvalue(plan.model, f.dynamics.basis, (float(plan.nominal.min()), float(plan.nominal.max()))) / f.cutoff
+def ratio(plan) -> float:
+    speeds = (float(plan.nominal.min()), float(plan.nominal.max()))
+    return stiffness_ratio(plan.model, plan.formulation.dynamics.basis, speeds)
 
 
 def test_auto_integrates_a_stiff_reduced_system_with_radau_and_the_shipped_cases_explicitly():
     stiff = plan_run(case_from_dict(stiff_shaft(duration=0.05)))
-    assert stiff.formulation.integrator == "Radau" and stiffness_ratio(stiff) > 100 * STIFF_RATIO
+    assert stiff.formulation.integrator == "Radau" and ratio(stiff) > 5 * STIFF_RATIO
+    assert plan_run(case_from_dict(stiff_shaft(duration=0.05, completeness_tolerance=0.01))).formulation.integrator \
+        == "DOP853"  # its default 6 modes: ratio 1.6
     for path in (PAPER_CASE, PAPER_CASE.parent / "fluid_film_bearings.toml"):
-        plan = plan_run(load_case(path))
-        assert plan.formulation.integrator == "DOP853" and stiffness_ratio(plan) < 0.3 * STIFF_RATIO
+        for duration in ("run.duration=0.1", "run.duration=30"):  # a short run keeps modes far above its speeds
+            plan = plan_run(load_case(path, [duration]))
+            assert plan.formulation.integrator == "DOP853" and ratio(plan) < 0.2 * STIFF_RATIO
 
 
 @pytest.mark.slow
