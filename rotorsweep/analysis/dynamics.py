@@ -73,6 +73,8 @@ class RotorDynamics:
     bearing_linear: np.ndarray | None = None  # (m, r + 1, 2 r + 2)
     bearing_damping: np.ndarray | None = None  # (m, r, r)
     bearing_circulatory: np.ndarray | None = None  # (m, r, r)
+    rotating_damping: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))  # (r, r) Phi' C_r Phi; empty: none
+    rotating_circulatory: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))  # (r, r) Phi' C_r J Phi, skew
 
     @property
     def size(self) -> int:
@@ -117,6 +119,18 @@ class RotorDynamics:
             unbalance_mass=self.unbalance_mass, unbalance_eccentricity=self.unbalance_eccentricity,
             unbalance_angle=self.unbalance_angle, weight=self.weight, gravity=self.gravity,
         )
+
+    def rotating_operators(self) -> tuple | None:
+        """``BearingTables`` (empty for constant bearings) and ``RotatingDamping`` as
+        ``kernels.equations_with_rotating_damping`` takes them after the ``KernelOperators``; None without."""
+        if not self.rotating_damping.size:
+            return None
+        from .kernels import BearingTables, RotatingDamping
+
+        r = self.size
+        tables = self.bearing_tables() or BearingTables(np.zeros(0), np.zeros((0, r + 1, 2 * r + 2)),
+                                                        np.zeros((0, r, r)), np.zeros((0, r, r)))
+        return (*tables, *RotatingDamping(self.rotating_damping, self.rotating_circulatory))
 
     def bearing_tables(self) -> BearingTables | None:
         """The bearing tables ``kernels.equations_of_motion_tabulated`` takes; None for constant bearings."""
@@ -210,6 +224,11 @@ class RotorDynamics:
             b = b - dj * th * phd**2 + s * th
         f = -(self.at_speed("linear", psid) @ np.concatenate((q, qd))) - self.fields.T @ np.concatenate((b, a))
         f[-1] = -float(np.dot(jpg * thd, phd))
+        if self.rotating_damping.size:  # -dD/dq_d of the rotating damper, D = 1/2 v' C_r v, v = x_d - psi_d J x
+            r = self.size
+            turned = self.rotating_circulatory @ q[:r]  # Phi' C_r J Phi eta
+            f[:r] += psid * turned
+            f[-1] += float(qd[:r] @ turned) - psid * float(q[:r] @ self.rotating_damping @ q[:r])
         if self.weight.size:  # gravity
             from .kernels import add_unbalance_weights
 
@@ -255,17 +274,24 @@ class RotorDynamics:
         return kinetic, potential
 
     def dissipation_power(self, q: np.ndarray, qd: np.ndarray, psidd: float = 0.0) -> float:
-        """Power (W) taken out of the lateral motion by the bearings at one state ``(q, q_d)`` and spin
-        acceleration ``psidd`` (rad/s^2): ``eta_d'(C eta_d + K_skew eta) - 1/2 eta' (dK_s/dpsi_d) eta psi_dd``.
+        """Power (W) taken out of the motion by the bearings and the shaft's damping at one state ``(q, q_d)``
+        and spin acceleration ``psidd`` (rad/s^2):
+        ``eta_d'(C eta_d + K_skew eta) - 1/2 eta' (dK_s/dpsi_d) eta psi_dd
+        - 2 psi_d eta_d' H eta + psi_d^2 eta' C_r eta``.
 
-        The last term is the power of the bearing stiffness changing with the spin speed (docs/model.md,
-        sect. 12); it vanishes for constant bearings.
+        The term in ``psidd`` is the power of the bearing stiffness changing with the spin speed (docs/model.md,
+        sect. 12); it vanishes for constant bearings.  The last two complete the rotating damper's
+        ``v' C_r v``, ``v = eta_d - psi_d J eta`` the rate seen in the rotating frame (``C`` holds its
+        ``eta_d' C_r eta_d``; ``H = Phi' C_r J Phi``, docs/model.md, sect. 13).
         """
         r = self.size
         psid = qd[-1]
         power = qd[:r] @ (self.at_speed("damping", psid) @ qd[:r] + self.at_speed("circulatory", psid) @ q[:r])
         if self.bearing_speeds.size:
             power -= 0.5 * psidd * (q[:r] @ self.stiffness_rate(psid) @ q[:r])
+        if self.rotating_damping.size:
+            deflected, turned = q[:r] @ self.rotating_damping @ q[:r], qd[:r] @ self.rotating_circulatory @ q[:r]
+            power += psid * (psid * deflected - 2.0 * turned)
         return float(power)
 
     def lateral(self, q: np.ndarray) -> np.ndarray:
@@ -290,6 +316,9 @@ def reduce(model: RotorModel, basis: np.ndarray) -> RotorDynamics:
     linear[:r, r + 1 : 2 * r + 1] = damping
 
     tables = _bearing_tables(model, project, r) if model.bearings.tabulated else {}
+    if model.rotating_damping is not None:
+        tables |= {"rotating_damping": project(model.rotating_damping),
+                   "rotating_circulatory": project(model.rotating_circulatory)}
 
     unbalance_map = np.zeros((u.node.size, 5, r + 1))
     for i, node in enumerate(u.node):

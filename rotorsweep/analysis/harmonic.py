@@ -6,9 +6,10 @@ and with ``m eps psi_dd (sin, -cos)(psi + alpha)`` while the spin accelerates.  
 ``Re(F (Omega^2 - i psi_dd) e^{i psi})`` with the complex *unbalance vector*
 ``F = sum m eps e^{i alpha} (e_u - i e_v)``.  The steady orbit ``x = Re(X e^{i psi})`` solves
 
-    Z(Omega) X = Omega^2 F,   Z(Omega) = K - Omega^2 M + i Omega (C + Omega G)
+    Z(Omega) X = Omega^2 F,   Z(Omega) = K - Omega C_r J - Omega^2 M + i Omega (C + Omega G)
 
-(``M`` with the unbalance point masses, ``G`` the gyroscopic matrix), exactly for anisotropic and
+(``M`` with the unbalance point masses, ``G`` the gyroscopic matrix, ``C`` with the shaft's own
+damping and ``-Omega C_r J`` the circulatory stiffness of its rotating damping), exactly for anisotropic and
 cross-coupled bearings: the backward part of the orbit is in ``X`` too.  On a mass-normalised
 basis ``Phi`` the Galerkin answer is ``Phi (Phi' Z Phi)^-1 Phi' Omega^2 F``.
 """
@@ -32,15 +33,19 @@ def unbalance_vector(model: RotorModel) -> np.ndarray:
 
 
 def dynamic_stiffness(model: RotorModel, speeds: np.ndarray) -> np.ndarray:
-    """``Z(Omega) = K - Omega^2 M + i Omega (C + Omega G)`` (N/m), stacked over ``speeds`` (rad/s).
+    """``Z(Omega) = K - Omega C_r J - Omega^2 M + i Omega (C + Omega G)`` (N/m), stacked over ``speeds`` (rad/s).
 
     ``K`` and ``C`` carry the bearing coefficients at each ``Omega`` (docs/model.md, sect. 12).
     """
     w = np.asarray(speeds, dtype=float)[:, None, None]
     if model.bearings.tabulated:  # the bearing coefficients at each speed
         stiffness, damping = model.stiffness_and_damping_at(w[:, 0, 0])
-        return stiffness - w**2 * model.linear_mass() + 1j * w * (damping + w * model.gyroscopic)
-    return model.stiffness - w**2 * model.linear_mass() + 1j * w * (model.damping + w * model.gyroscopic)
+        z = stiffness - w**2 * model.linear_mass() + 1j * w * (damping + w * model.gyroscopic)
+    else:
+        z = model.stiffness - w**2 * model.linear_mass() + 1j * w * (model.damping + w * model.gyroscopic)
+    if model.rotating_damping is not None:  # the circulatory stiffness -Omega C_r J of the rotating damping
+        z = z - w * model.rotating_circulatory
+    return z
 
 
 def unit_response(model: RotorModel, speeds, basis: np.ndarray | None = None) -> np.ndarray:
@@ -130,6 +135,8 @@ def response_function(model: RotorModel, basis: np.ndarray | None = None):
     """
     project = (lambda a: a) if basis is None else (lambda a: basis.T @ a @ basis)
     stiffness, damping = project(model.stiffness).astype(complex), 1j * project(model.damping)
+    if model.rotating_damping is not None:  # Z gains -W C_r J (docs/model.md, sect. 13)
+        damping = damping - project(model.rotating_circulatory)
     quadratic = project(1j * model.gyroscopic - model.linear_mass())
     force = unbalance_vector(model) if basis is None else unbalance_vector(model) @ basis
     tabulated = model.bearings.tabulated

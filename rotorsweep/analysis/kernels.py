@@ -415,3 +415,60 @@ def equations_of_motion_tabulated(
                 parametric += y[i] * (upper[i, j] - lower[i, j]) * y[j]
         out[2 * n + 2] -= 0.5 * rate * parametric * out[2 * n - 1]
     return out
+
+
+class RotatingDamping(NamedTuple):
+    """The shaft's rotating damping, reduced (docs/model.md, sect. 13), as ``equations_with_rotating_damping``
+    takes it after the fields of ``KernelOperators`` and ``BearingTables`` (empty tables: constant bearings)."""
+
+    rotating_damping: np.ndarray  # (r, r) Phi' C_r Phi (N s/m), also inside the damping of linear
+    rotating_circulatory: np.ndarray  # (r, r) H = Phi' C_r J Phi (N s/m), skew
+
+
+@njit(cache=True)
+def equations_with_rotating_damping(
+    y, drive_torque, prescribed_acceleration, load, order,
+    fields, polar, inertia_outer, polar_minus_transverse, axial, axial_condition, membrane, mass_constant, linear,
+    damping, circulatory, unbalance_map, unbalance_mass, unbalance_eccentricity, unbalance_angle, weight, gravity,
+    bearing_speeds, bearing_linear, bearing_damping, bearing_circulatory, rotating_damping, rotating_circulatory,
+):
+    """``equations_of_motion`` (or its tabulated twin) with the rotating damper's ``D = 1/2 v' C_r v``,
+    ``v = eta_d - psi_d J eta``, whose generalised forces are ``-dD/d eta_d = -C_r eta_d + psi_d H eta`` and
+    ``-dD/d psi_d = eta_d' H eta - psi_d eta' C_r eta`` (docs/model.md, sect. 13).
+
+    ``-C_r eta_d`` is in ``linear`` already; ``psi_d H eta`` enters as the circulatory stiffness ``-psi_d H``
+    of ``linear`` and ``circulatory`` at this ``psi_d``, and the spin torque ``Q`` as a load ``load - Q``,
+    whose work is then given back to the damper: the load work stays the load's, and the dissipated
+    power becomes the whole ``v' C_r v`` (plus the bearings').
+    """
+    n = mass_constant.shape[0]
+    r = n - 1
+    psid = y[2 * n - 1]
+    turned_rate = turned_deflection = 0.0  # eta_d' H eta and eta' C_r eta
+    for i in range(r):
+        turned = deflected = 0.0
+        for j in range(r):
+            turned += rotating_circulatory[i, j] * y[j]
+            deflected += rotating_damping[i, j] * y[j]
+        turned_rate += y[n + i] * turned
+        turned_deflection += y[i] * deflected
+    torque = turned_rate - psid * turned_deflection  # the damper's torque on the spin
+    linear_here = linear.copy()
+    circulatory_here = circulatory - psid * rotating_circulatory
+    linear_here[:r, :r] -= psid * rotating_circulatory
+    if bearing_speeds.size:
+        out = equations_of_motion_tabulated(
+            y, drive_torque, prescribed_acceleration, load - torque, order, fields, polar, inertia_outer,
+            polar_minus_transverse, axial, axial_condition, membrane, mass_constant, linear_here, damping,
+            circulatory_here, unbalance_map, unbalance_mass, unbalance_eccentricity, unbalance_angle, weight, gravity,
+            bearing_speeds, bearing_linear, bearing_damping, bearing_circulatory,
+        )
+    else:
+        out = equations_of_motion(
+            y, drive_torque, prescribed_acceleration, load - torque, order, fields, polar, inertia_outer,
+            polar_minus_transverse, axial, axial_condition, membrane, mass_constant, linear_here, damping,
+            circulatory_here, unbalance_map, unbalance_mass, unbalance_eccentricity, unbalance_angle, weight, gravity,
+        )
+    out[2 * n + 1] += torque * psid
+    out[2 * n + 2] += psid * (psid * turned_deflection - turned_rate)  # with -psid eta_d' H eta already in
+    return out

@@ -199,6 +199,8 @@ def _state_operators(model: RotorModel, basis: np.ndarray | None = None) -> _Sta
     zero, eye = np.zeros_like(k), np.eye(k.shape[0])
     a0 = np.block([[zero, eye], [-k, -c]])
     a1 = np.block([[zero, zero], [zero, -g]])
+    if model.rotating_damping is not None:  # the stiffness -Omega C_r J of the rotating damping (model.md sect. 13)
+        a1 = np.block([[zero, zero], [transform @ model.rotating_circulatory @ transform.T, -g]])
     if not model.bearings.tabulated:
         return _StateOperators(a0=a0, a1=a1, back=back.astype(complex))
     changes = np.array([np.block([[zero, zero], [-transform @ dk @ transform.T, -transform @ dc @ transform.T]])

@@ -35,12 +35,12 @@ revolution is the torque that holds the whirl.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from ..rotor.fem import U, V, dof, nodal
-from ..rotor.model import Bearings, RotorModel
+from ..rotor.model import Bearings, RotorModel, spin_generator
 from .harmonic import orbit_axes, response_function, translation_axes, unit_response
 from .reduction import modal_basis
 from .verdict import SteadyBalance, steady_balance
@@ -84,8 +84,18 @@ def bearing_forces(bearings: Bearings, speeds: np.ndarray, x: np.ndarray) -> np.
 
 
 def resistive_torque(model: RotorModel, speeds: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """``T_res = W/2 X^H C X + 1/2 Im(X^H K_skew X)`` (N m) of the steady whirls ``x`` (n_speeds, n_dofs) m."""
+    """``T_res = W/2 X^H C X + 1/2 Im(X^H K_skew X)`` (N m) of the steady whirls ``x`` (n_speeds, n_dofs) m.
+
+    ``C`` holds the bearings and the stationary shaft damping; the rotating damping ``C_r`` takes
+    ``W/2 (X + iJX)^H C_r (X + iJX)``: only the backward part ``(X + iJX)/2`` of the orbit moves in the
+    rotating frame (docs/model.md, sect. 13), so a circular forward whirl costs it nothing.
+    """
     speeds = np.asarray(speeds, dtype=float)
+    if model.rotating_damping is not None:
+        rotating = model.rotating_damping
+        relative = x + 1j * x @ spin_generator(model.n_dofs).T  # X + i J X: twice the backward part
+        fixed = resistive_torque(replace(model, damping=model.damping - rotating, rotating_damping=None), speeds, x)
+        return fixed + 0.5 * speeds * np.einsum("si,ij,sj->s", np.conj(relative), rotating, relative).real
     if model.bearings.tabulated:  # the bearing coefficients at each speed
         stiffness, damping = model.stiffness_and_damping_at(speeds)
         skew = 0.5 * (stiffness - np.swapaxes(stiffness, 1, 2))

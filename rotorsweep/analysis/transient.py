@@ -65,9 +65,12 @@ class RunupProblem:
         if compiled:
             from . import kernels  # numba loads with the first compiled run
 
-            tables = dynamics.bearing_tables()
+            tables, rotating = dynamics.bearing_tables(), dynamics.rotating_operators()
             self._operators = tuple(dynamics.kernel_operators())
-            if tables is not None:
+            if rotating is not None:  # the shaft's rotating damping (docs/model.md, sect. 13)
+                self._kernel = kernels.equations_with_rotating_damping
+                self._operators += rotating
+            elif tables is not None:
                 self._kernel = kernels.equations_of_motion_tabulated
                 self._operators += tuple(tables)
             elif dynamics.weight.size:

@@ -155,6 +155,7 @@ class RotorModel:
     stretching: Stretching  # the order-4 membrane energy under model.axial
     drive_inertia: float = 0.0  # kg m^2: motor rotor and coupling, rigidly coupled to the spin
     gravity: tuple[float, float] | None = None  # (g_x, g_y) m/s^2, or None: no weight
+    rotating_damping: np.ndarray | None = None  # C_r = beta_r K_shaft (N s/m), also in damping; None: beta_r = 0
 
     @property
     def n_dofs(self) -> int:
@@ -164,6 +165,16 @@ class RotorModel:
     def gyroscopic(self) -> np.ndarray:
         """``G = S - S'``: the lateral equations carry ``psi_dot G x_dot`` (from eq 15)."""
         return self.spin_coupling - self.spin_coupling.T
+
+    @property
+    def rotating_circulatory(self) -> np.ndarray:
+        """``C_r J`` (N s/m, skew): the rotating damping puts ``+psi_d C_r J x`` on the shaft (docs/model.md, sect. 13).
+
+        ``J`` turns every node's deflection a quarter turn forward (``spin_generator``); zero when ``beta_r = 0``.
+        """
+        if self.rotating_damping is None:
+            return np.zeros_like(self.stiffness)
+        return self.rotating_damping @ spin_generator(self.n_dofs)
 
     @property
     def polar_inertia(self) -> float:
@@ -224,6 +235,19 @@ class RotorModel:
             m[dof(node, U), dof(node, U)] += mu
             m[dof(node, V), dof(node, V)] += mu
         return m
+
+
+def spin_generator(n_dofs: int) -> np.ndarray:
+    """``J`` (n_dofs, n_dofs): the rate of a rigid rotation of the deflected line about the axis, ``dR(a)/da`` at 0.
+
+    Per node ``J (u, v, phi, theta) = (-v, u, -theta, phi)``: the slopes ``theta = u'``, ``-phi = v'``
+    turn like ``(u, v)``.  ``J' J = I``, ``J^2 = -I``, and ``J`` commutes with the shaft's bending stiffness.
+    """
+    j = np.zeros((n_dofs, n_dofs))
+    nodes = np.arange(n_dofs // DOFS_PER_NODE)
+    for row, column, sign in ((U, V, -1.0), (V, U, 1.0), (PHI, THETA, -1.0), (THETA, PHI, 1.0)):
+        j[dof(nodes, row), dof(nodes, column)] = sign
+    return j
 
 
 def section_properties(outer: np.ndarray, inner: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -362,6 +386,11 @@ def build_model(case: Case) -> RotorModel:
     n_dofs = DOFS_PER_NODE * mesh.n_nodes
     bearings = build_bearings(case, mesh)
     k_bearing, c_bearing = bearing_matrices(bearings, n_dofs)
+    k_shaft = _gram(p.dtheta, p.bending) + _gram(p.dphi, p.bending)
+    rotating = case.shaft.rotating_damping * k_shaft if case.shaft.rotating_damping else None
+    damping = c_bearing
+    if case.shaft.stationary_damping or rotating is not None:  # C_s + C_r: no arithmetic at all when both are 0
+        damping = c_bearing + case.shaft.stationary_damping * k_shaft + (0.0 if rotating is None else rotating)
     unbalances = Unbalances(
         node=np.asarray(mesh.unbalance_nodes, dtype=int),
         mass=np.array([u.mass for u in case.unbalance], dtype=float),
@@ -374,11 +403,12 @@ def build_model(case: Case) -> RotorModel:
         unbalances=unbalances,
         bearings=bearings,
         mass=_gram(p.u, p.mass) + _gram(p.v, p.mass) + _gram(p.theta, p.transverse) + _gram(p.phi, p.transverse),
-        stiffness=_gram(p.dtheta, p.bending) + _gram(p.dphi, p.bending) + k_bearing,
-        damping=c_bearing,
+        stiffness=k_shaft + k_bearing,
+        damping=damping,
         spin_coupling=_gram(p.phi, p.polar, p.theta),
         order=case.model.order,
         stretching=build_stretching(case.model.axial, mesh, p),
         drive_inertia=case.drive.inertia,
         gravity=case.model.gravity,
+        rotating_damping=rotating,
     )

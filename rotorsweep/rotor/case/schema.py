@@ -89,6 +89,10 @@ class Shaft(_Frozen):
     inner_radius: Real = _quantity(0.0, unit="m", ge=0)
     elements: Int | None = Field(None, ge=1)
     section: tuple[ShaftSection, ...] = ()
+    rotating_damping: Real = _quantity(0.0, unit="s", ge=0)
+    """beta_r: material damping C_r = beta_r K_shaft acting in the rotating frame (docs/model.md, sect. 13)."""
+    stationary_damping: Real = _quantity(0.0, unit="s", ge=0)
+    """beta_s: damping C_s = beta_s K_shaft acting in the fixed frame (docs/model.md, sect. 13)."""
 
     @model_validator(mode="after")
     def _one_form(self) -> Shaft:
@@ -112,6 +116,9 @@ class Shaft(_Frozen):
     def _dump(self, handler: Any) -> dict[str, Any]:
         data = handler(self)
         data.pop("section" if not self.section else "inner_radius", None)
+        for key in ("rotating_damping", "stationary_damping"):  # an undamped shaft dumps (and hashes) as before
+            if not data.get(key):
+                data.pop(key, None)
         return data
 
     def sections(self) -> tuple[ShaftSection, ...]:
