@@ -94,6 +94,26 @@ class CriticalSpeeds:
         return log_decrement(self.damping_ratio)
 
 
+ONSET_POINTS = 81
+"""Speeds of the grid on which the onset of instability is bracketed before ``brentq`` refines it."""
+ONSET_FLOOR = 1e-6
+"""A damping ratio below ``-ONSET_FLOOR`` at a grid speed is an unstable mode (above: rounding of an undamped one)."""
+
+
+@dataclass(frozen=True)
+class InstabilityOnset:
+    """The lowest spin speed ``speed`` (rad/s) where a mode's damping ratio crosses zero, from below it is stable.
+
+    ``frequency`` (rad/s) is that mode's damped natural frequency there, ``whirl`` +1 forward, -1 backward,
+    0 planar, ``mode_shape`` (n_dofs,) complex, largest translation 1 (m); ``speed`` 0: unstable at rest.
+    """
+
+    speed: float
+    frequency: float
+    whirl: int
+    mode_shape: np.ndarray
+
+
 @dataclass(frozen=True)
 class ModalAnalysis:
     """Everything ``rotorsweep modes`` computes for one rotor.
@@ -108,6 +128,7 @@ class ModalAnalysis:
     natural_mode_shape: np.ndarray
     campbell: Campbell
     critical_speeds: CriticalSpeeds
+    instability: InstabilityOnset | None = None  # the lowest speed where a mode's damping ratio crosses zero
 
 
 def _translations(n_dofs: int) -> tuple[np.ndarray, np.ndarray]:
@@ -383,6 +404,53 @@ def critical_speeds(
     )
 
 
+def instability_onset(model: RotorModel, max_speed: float, points: int = ONSET_POINTS) -> InstabilityOnset | None:
+    """The lowest speed in ``[0, max_speed]`` (rad/s) where a mode's damping ratio crosses zero; None if none does.
+
+    On ``points`` equal speeds the first with a damping ratio below ``-ONSET_FLOOR`` names the unstable
+    mode (the least damped there); it is followed back down by MAC to the last grid speed where it was
+    stable, and ``brentq`` finds the zero of its damping ratio ``-Re lambda / |lambda|`` in between, on
+    the same branch, to ``CRITICAL_RTOL``.  A mode that turns unstable and stable again within one grid
+    step is missed.  Cost: one batched eigen-solve of ``points`` matrices plus a few single ones.
+    """
+    if not (np.isfinite(max_speed) and max_speed > 0) or points < 2:
+        raise ValueError("max_speed must be a finite speed > 0 (rad/s) and points >= 2")
+    ops = _state_operators(model)
+    spectrum = _spectrum(ops, np.linspace(0.0, max_speed, points))
+    with np.errstate(invalid="ignore"):
+        zeta = -spectrum.eigenvalue.real / np.abs(spectrum.eigenvalue)
+    unstable = np.flatnonzero(np.nanmin(np.where(np.isnan(zeta), np.inf, zeta), axis=1) < -ONSET_FLOOR)
+    if not unstable.size:
+        return None
+
+    def mode_at(omega: float, reference: np.ndarray) -> tuple[complex, np.ndarray]:
+        here = _spectrum(ops, np.array([omega]))
+        best = int(np.argmax(mac(reference[None, :], here.shape[0, : here.available[0]])[0]))
+        return here.eigenvalue[0, best], here.shape[0, best]
+
+    top = int(unstable[0])
+    reference = spectrum.shape[top, int(np.nanargmin(zeta[top]))]
+    below = top
+    while below > 0:  # follow the mode down to where it is stable
+        candidates = spectrum.shape[below - 1, : spectrum.available[below - 1]]
+        j = int(np.argmax(mac(reference[None, :], candidates)[0]))
+        if zeta[below - 1, j] >= 0:
+            break
+        below, reference = below - 1, candidates[j]
+    if below == 0:
+        eigenvalue, shape = mode_at(0.0, reference)
+        return InstabilityOnset(0.0, float(eigenvalue.imag), int(whirl_direction(shape)), shape)
+
+    def damping_ratio(omega: float) -> float:
+        eigenvalue = mode_at(omega, reference)[0]
+        return float(-eigenvalue.real / abs(eigenvalue))
+
+    grid = spectrum.speed
+    root = brentq(damping_ratio, grid[below - 1], grid[below], rtol=CRITICAL_RTOL, xtol=CRITICAL_RTOL * max_speed)
+    eigenvalue, shape = mode_at(root, reference)
+    return InstabilityOnset(float(root), float(eigenvalue.imag), int(whirl_direction(shape)), shape)
+
+
 def modal_analysis(model: RotorModel, max_speed: float, speeds: int, count: int) -> ModalAnalysis:
     """Natural frequencies at rest, Campbell diagram on ``speeds`` speeds in [0, max_speed], critical speeds."""
     frequencies, shapes = normal_modes(model)
@@ -392,6 +460,7 @@ def modal_analysis(model: RotorModel, max_speed: float, speeds: int, count: int)
         natural_mode_shape=shapes[:count],
         campbell=campbell(model, np.linspace(0.0, max_speed, speeds), count),
         critical_speeds=critical_speeds(model, max_speed),
+        instability=instability_onset(model, max_speed),
     )
 
 
@@ -402,5 +471,10 @@ def summary(result: ModalAnalysis) -> dict[str, object]:
         "critical_speeds": {
             "forward": result.critical_speeds.forward.tolist(),
             "backward": result.critical_speeds.backward.tolist(),
+        },
+        "instability_onset_speed": None if result.instability is None else result.instability.speed,
+        "instability": None if result.instability is None else {
+            "speed": result.instability.speed, "frequency": result.instability.frequency,
+            "whirl": {1: "forward", -1: "backward"}.get(result.instability.whirl, "planar"),
         },
     }

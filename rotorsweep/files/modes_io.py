@@ -15,6 +15,8 @@ component) with components u, v, phi, theta in m, m, rad, rad, scaled to a peak 
     critical_speeds/    speed (speed) rad/s, ascending; whirl, damping_ratio, log_decrement (speed);
                         rest_frequency (speed) rad/s; mode_shape_real/_imag (speed, node, component);
                         forward (forward), backward (backward) rad/s
+    instability/        attrs onset_speed (rad/s, NaN when stable up to modes.max_speed), frequency
+                        (rad/s), whirl; mode_shape_real/_imag (node, component) when unstable
 """
 
 from __future__ import annotations
@@ -24,7 +26,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from ..analysis.modal import Campbell, CriticalSpeeds, ModalAnalysis
+from ..analysis.modal import Campbell, CriticalSpeeds, InstabilityOnset, ModalAnalysis
 from ..rotor.case import Case, case_to_toml
 from ..rotor.fem import DOF_UNITS, DOFNAMES, DOFS_PER_NODE
 from .h5io import as_array, atomic_h5, dataset, string_attr
@@ -95,6 +97,27 @@ def write_modes(path: str | Path, case: Case, result: ModalAnalysis) -> None:
         _put_shape(g, "mode_shape", s.mode_shape, ("speed",))
         _put(g, "forward", s.forward, "rad/s", ("forward",))
         _put(g, "backward", s.backward, "rad/s", ("backward",))
+        _write_onset(f.create_group("instability"), result.instability)
+
+
+def _write_onset(g: h5py.Group, onset: InstabilityOnset | None) -> None:
+    """The onset of instability: the lowest speed where a mode's damping ratio crosses zero (NaN: none)."""
+    g.attrs["onset_speed"] = np.nan if onset is None else onset.speed
+    g.attrs["frequency"] = np.nan if onset is None else onset.frequency
+    g.attrs["whirl"] = 0 if onset is None else onset.whirl
+    g.attrs["units"] = f"onset_speed, frequency: rad/s; whirl: {WHIRL_UNITS}"
+    if onset is not None:
+        for suffix, data in (("_real", onset.mode_shape.real), ("_imag", onset.mode_shape.imag)):
+            _put(g, "mode_shape" + suffix, data.reshape(-1, DOFS_PER_NODE), SHAPE_UNITS, ("node", "component"))
+
+
+def _read_onset(f: h5py.File) -> InstabilityOnset | None:
+    """The onset of :func:`_write_onset`; None when stable (or the file predates it)."""
+    g = f.get("instability")
+    if g is None or not np.isfinite(g.attrs["onset_speed"]):
+        return None
+    return InstabilityOnset(float(g.attrs["onset_speed"]), float(g.attrs["frequency"]), int(g.attrs["whirl"]),
+                            _read_shape(g, "mode_shape"))
 
 
 def read_modes(path: str | Path) -> ModalAnalysis:
@@ -119,4 +142,5 @@ def read_modes(path: str | Path) -> ModalAnalysis:
                 rest_frequency=as_array(s["rest_frequency"]),
                 mode_shape=_read_shape(s, "mode_shape"),
             ),
+            instability=_read_onset(f),
         )

@@ -195,6 +195,7 @@ def modes_table(result: ModalAnalysis) -> Table:
     table.caption = "at rest: damped natural frequency of the same branch at zero speed"
     if not s.speed.size:
         table.caption = f"no branch crosses omega = Omega below {top:.6g} rad/s"
+    table.caption += "\n" + onset_caption(result.instability, top)
     names = {1: "forward", -1: "backward", 0: "planar"}
     rows = zip(s.speed, s.whirl, s.rest_frequency, s.damping_ratio, s.log_decrement, strict=True)
     for i, (speed, whirl, rest, zeta, delta) in enumerate(rows, start=1):
@@ -203,6 +204,15 @@ def modes_table(result: ModalAnalysis) -> Table:
             f"{delta:.4g}",
         )
     return table
+
+
+def onset_caption(onset, top: float) -> str:
+    """The onset of instability of ``rotorsweep modes`` (an ``InstabilityOnset`` or None) in one line."""
+    if onset is None:
+        return f"stable up to {top:.6g} rad/s: no damping ratio crosses zero"
+    whirl = {1: "forward", -1: "backward", 0: "planar"}[onset.whirl]
+    return (f"instability onset: {onset.speed:.2f} rad/s ({onset.speed * RPM_PER_RAD_S:.0f} rpm), "
+            f"{whirl} mode at {onset.frequency:.2f} rad/s")
 
 
 def response_table(result: ResponseResult) -> Table:

@@ -66,7 +66,8 @@ def test_modes_command_json_and_table(tmp_path):
     result = runner.invoke(cli.app, ["modes", str(PAPER), "-o", str(out), "--json", "--set", "modes.speeds=5"])
     assert result.exit_code == 0, result.output
     summary = json.loads(result.stdout)
-    assert set(summary) == {"natural_frequencies", "critical_speeds"}
+    assert set(summary) == {"natural_frequencies", "critical_speeds", "instability_onset_speed", "instability"}
+    assert summary["instability_onset_speed"] is None  # the paper rotor is stable up to modes.max_speed
     assert set(summary["critical_speeds"]) == {"forward", "backward"}
     np.testing.assert_allclose(summary["natural_frequencies"][::2], TABLE3, rtol=2e-3)
     assert summary["critical_speeds"]["forward"] == sorted(summary["critical_speeds"]["forward"])
