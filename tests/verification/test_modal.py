@@ -132,7 +132,7 @@ def test_paper_rotor_matches_table3():
 def test_isotropic_bearings_give_equal_pairs_and_anisotropic_ones_split_them():
     iso = modal.natural_frequencies(rotor(k=1e5))[:4]
     aniso = modal.natural_frequencies(rotor(k=1e5, kyy=2e5))[:4]
-    np.testing.assert_allclose(iso[1::2], iso[::2], rtol=1e-10)
+    np.testing.assert_allclose(iso[1::2], iso[::2], rtol=1e-8)  # eigh splits an exact pair by ~1e-10 here
     assert np.all(aniso[1::2] / aniso[::2] - 1 > 0.05)
     at_rest = modal.campbell(rotor(k=1e5, kyy=2e5), [0.0, 500.0], 4)
     assert np.all(at_rest.whirl[0] == 0)  # planar orbits: no whirl sense without spin
