@@ -295,12 +295,15 @@ def modes_below(model: RotorModel, frequency: float, speed: float, basis: np.nda
 
     On the model, or on its projection on a mass-normalised ``basis`` (faster; the low modes are
     the same).  Gyroscopic coupling lowers backward whirl frequencies with speed, so this count
-    at the top speed of a run can exceed the count at rest.
+    at the top speed of a run can exceed the count at rest.  Modes with damping ratio >=
+    ``RESONANT_DAMPING`` are not counted: the circulatory stiffness of rotating damping gives the
+    overdamped high modes of a shaft (``zeta = beta_r omega / 2``) small imaginary parts.
     """
     ops = _state_operators(model, basis)
     eigenvalue = np.linalg.eigvals(ops.at(np.array([float(speed)]))[0])
     floor = np.sqrt(np.finfo(float).eps) * np.abs(eigenvalue).max()
-    return int(np.sum((eigenvalue.imag > floor) & (eigenvalue.imag <= frequency)))
+    resonant = -eigenvalue.real < RESONANT_DAMPING * np.abs(eigenvalue)  # not an overdamped pair (see below)
+    return int(np.sum((eigenvalue.imag > floor) & (eigenvalue.imag <= frequency) & resonant))
 
 
 def _track(spectrum: _Spectrum, count: int) -> np.ndarray:

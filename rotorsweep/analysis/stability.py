@@ -15,8 +15,10 @@ spin revolutions:
 * windows that touch the resonance band ``w (1 +- band)`` of a critical speed (forward or backward) are
   not judged: passing a critical builds up a free vibration there, which is no instability;
 * the whirl is *unstable* when the amplitude grew in each of the last ``GROWING_WINDOWS`` windows
-  outside the bands, reached ``GROWTH`` times its least value since the rotor left the last band, and
-  exceeds the integrator's displacement tolerance ``run.atol`` (m) (below it, growth may be noise).
+  outside the bands, at one frequency (their whirl frequencies within ``COHERENCE`` of their mean: a
+  natural frequency, not the wandering tone of integration noise or of the harmonics of a growing 1X),
+  reached ``GROWTH`` times its least value since the rotor left the last band, and exceeds the
+  integrator's displacement tolerance ``run.atol`` (m) (below it, growth may be noise).
 
 The *onset* is where the growth rate crosses zero: interpolated linearly in time between the last
 decaying and the first growing window of the final growth, or extrapolated back from the first two
@@ -39,7 +41,9 @@ MAX_WINDOW_SAMPLES = 8192
 GROWING_WINDOWS = 4
 """Consecutive windows whose non-synchronous amplitude grew ..."""
 GROWTH = 10.0
-"""... to this many times its least value: the documented limit of an ``unstable`` run."""
+"""... to this many times its least value: the documented limit of an ``unstable`` run ..."""
+COHERENCE = 0.05
+"""... at one frequency: the whirl frequencies of those windows lie within 5 % of their mean."""
 
 
 @dataclass(frozen=True)
@@ -140,7 +144,8 @@ class WhirlDetector:
         """The end (exclusive) of the window from sample ``start``, None while the samples do not reach it."""
         if t.size - start < MIN_WINDOW_SAMPLES:
             return None
-        length = WINDOW_REVOLUTIONS * 2.0 * np.pi / max(abs(float(speed[start])), np.finfo(float).tiny)
+        spin = abs(float(speed[start]))
+        length = WINDOW_REVOLUTIONS * 2.0 * np.pi / spin if spin > 0 else np.inf
         stop = min(max(int(np.searchsorted(t, t[start] + length)), start + MIN_WINDOW_SAMPLES),
                    start + MAX_WINDOW_SAMPLES)
         return stop if stop < t.size else None
@@ -166,8 +171,10 @@ class WhirlDetector:
         if len(outside) <= GROWING_WINDOWS:
             return None
         amplitude = np.array([w.amplitude for w in outside])
+        frequency = np.array([w.frequency for w in outside[-GROWING_WINDOWS:]])
+        coherent = np.ptp(frequency) <= 2.0 * COHERENCE * abs(frequency.mean())
         if not (np.all(np.diff(amplitude[-GROWING_WINDOWS - 1:]) > 0) and amplitude[-1] >= GROWTH * amplitude.min()
-                and amplitude[-1] > self.floor):
+                and amplitude[-1] > self.floor and coherent):
             return None
         time = np.array([w.time for w in outside])
         rate = np.diff(np.log(amplitude)) / np.diff(time)  # at the midpoints of the windows' mid-times

@@ -27,6 +27,8 @@ Definitions (thresholds are the case's ``[verdict]`` keys, see docs/results.md):
   the run is a *slow* passage, still creeping through when the duration ended.
 * Outcome: ``stopped``; else ``captured`` or ``slow``; else ``passed`` if every passage was
   passed; else ``incomplete`` (the duration ended before the spin got through).
+* A run that met a self-excited whirl (:class:`~rotorsweep.analysis.stability.WhirlDetector`) stopped
+  there, and its outcome is ``unstable`` whatever the passages say (:meth:`Verdict.unstable`).
 """
 
 from __future__ import annotations
@@ -34,6 +36,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 
 import numpy as np
+
+from .stability import Instability
 
 
 @dataclass(frozen=True)
@@ -189,7 +193,7 @@ def steady_balance(index: int, speeds: np.ndarray, net: np.ndarray, inertia: flo
 class Verdict:
     """Per forward critical speed within reach (arrays), and the run's outcome."""
 
-    outcome: str  # stopped | passed | captured | incomplete (interrupted / failed are set by the runner)
+    outcome: str  # stopped | passed | captured | slow | incomplete | unstable (interrupted / failed: the runner)
     index: np.ndarray  # 1-based number of each passage's critical among the forward critical speeds
     direction: np.ndarray  # +1 met going up, -1 going down
     criticals: np.ndarray
@@ -208,6 +212,7 @@ class Verdict:
     nominal_acceleration: float  # of the rigid rotor at the final speed (rad/s^2)
     stop_time: float = np.nan  # when the spin came to rest for good (s); NaN unless stopped
     balance: SteadyBalance | None = None  # the steady torque balance ahead of a run that ends in a critical's band
+    instability: Instability | None = None  # the self-excited whirl that stopped an ``unstable`` run
 
     def as_json(self) -> dict:
         """The ``--json`` document (SI units: rad/s, s, m)."""
@@ -239,7 +244,12 @@ class Verdict:
             "criticals": criticals,
             "captured": captured,
             "steady_balance": balance,
+            "instability": None if self.instability is None else self.instability.as_json(),
         }
+
+    def unstable(self, instability: Instability) -> Verdict:
+        """This verdict of a run stopped by a self-excited whirl: outcome ``unstable``, no capture."""
+        return replace(self, outcome="unstable", captured_index=None, captured_speed=None, instability=instability)
 
     def weighed(self, balance: SteadyBalance) -> Verdict:
         """This verdict against the steady torque balance ahead of a ``captured`` run (the slow-passage rule).

@@ -13,6 +13,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
+from ..analysis.stability import Instability
 from ..analysis.verdict import SteadyBalance, Verdict
 from ..rotor.fem import DOF_UNITS
 from .h5io import dataset, read_string_attr, string_attr
@@ -164,6 +165,8 @@ class RunWriter:
             g.attrs["balance_time_to_pass"] = b.time_to_pass
             string_attr(g, "balance_resistance", b.resistance)
             units += "; balance_speed, balance_top: rad/s; balance_margin: N m; balance_time_to_pass: s"
+        if verdict.instability is not None:
+            units += "; " + _write_instability(g, verdict.instability)
         g.attrs["units"] = units
         for key, value in thresholds.items():
             g.attrs[key] = value
@@ -182,6 +185,27 @@ class RunFile:
     verdict: Verdict | None
     duration: float
     samples: int
+
+
+INSTABILITY_UNITS = {"onset_time": "s", "onset_speed": "rad/s", "time": "s", "speed": "rad/s",
+                     "frequency": "rad/s", "growth_rate": "1/s", "amplitude": "m", "node": "1"}
+
+
+def _write_instability(g: h5py.Group, found: Instability) -> str:
+    """The whirl of an ``unstable`` run as ``instability_*`` attributes of the verdict group; returns their units."""
+    for name in INSTABILITY_UNITS:
+        g.attrs["instability_" + name] = getattr(found, name)
+    string_attr(g, "instability_sense", "forward" if found.sense > 0 else "backward")
+    return "; ".join(f"instability_{name}: {unit}" for name, unit in INSTABILITY_UNITS.items())
+
+
+def _instability(g: h5py.Group) -> Instability | None:
+    """The whirl of :func:`_write_instability`, None where the run was not unstable."""
+    if "instability_onset_time" not in g.attrs:
+        return None
+    values = {name: float(g.attrs["instability_" + name]) for name in INSTABILITY_UNITS}
+    values["node"] = int(values["node"])
+    return Instability(**values, sense=1 if read_string_attr(g, "instability_sense") == "forward" else -1)
 
 
 def _balance(g: h5py.Group) -> SteadyBalance | None:
@@ -229,6 +253,7 @@ def read_run(path: str | Path) -> RunFile:
                 nominal_acceleration=float(g.attrs["nominal_acceleration"]),
                 stop_time=float(g.attrs.get("stop_time", np.nan)),
                 balance=_balance(g),
+                instability=_instability(g),
             )
         t = f["time"]
         attrs = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in f.attrs.items() if k != "case"}

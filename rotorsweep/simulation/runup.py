@@ -10,6 +10,7 @@ import numpy as np
 
 from ..analysis.reduction import ResidualResponse
 from ..analysis.response import balance_ahead
+from ..analysis.stability import WhirlDetector
 from ..analysis.statics import linearised
 from ..analysis.transient import Chunk, RunupProblem, integrate
 from ..analysis.verdict import PassageTracker, SteadyBalance, Verdict, judge
@@ -109,6 +110,13 @@ class StaticOffset:
             self.sag = sag.reshape(-1, DOFS_PER_NODE)
             self.bearing_force = bearings.forces(sag[:, None], np.zeros((sag.size, 1)))[:, 0, :]
 
+    def orbit(self, values: dict[str, np.ndarray]) -> np.ndarray:
+        """``u + i v`` (samples, nodes) complex (m) about the equilibrium."""
+        u, v = values["response/u"], values["response/v"]
+        if self.held:
+            u, v = u - self.sag[:, U], v - self.sag[:, V]
+        return u + 1j * v
+
     def radial(self, values: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
         """Radial amplitude (samples, nodes) (m) and bearing load (samples, bearings) (N) about the equilibrium."""
         u, v = values["response/u"], values["response/v"]
@@ -126,7 +134,9 @@ def run_case(
     the file always exists afterwards.
 
     A solver failure gives outcome ``failed``; Ctrl-C (KeyboardInterrupt) gives outcome
-    ``interrupted`` and is re-raised once the file is closed.
+    ``interrupted`` and is re-raised once the file is closed.  A self-excited whirl
+    (:class:`~rotorsweep.analysis.stability.WhirlDetector`) stops the run at the end of the chunk
+    that met it, with outcome ``unstable``.
     """
     started = time.perf_counter()
     plan = plan_run(case) if plan is None else plan
@@ -141,6 +151,8 @@ def run_case(
     sampler = Sampler(problem, formulation.residual, model.bearings, formulation.static_residual)
     vibration = StaticOffset(plan.sag, model.bearings)
     chunk_samples = max(1, int(round(case.run.chunk * case.run.output_rate)))
+    detector = WhirlDetector(np.concatenate([found.forward, found.backward]), case.verdict.band, case.run.atol)
+    instability = None
 
     outcome, message, interrupted = "running", "", False
     stats = {"nfev": 0, "njev": 0, "nlu": 0}
@@ -169,6 +181,10 @@ def run_case(
                 if progress is not None:
                     speed, passed = float(values["spin/speed"][-1]), int(tracker.passed().sum())
                     progress(float(chunk.t[-1]), duration, speed=speed, passed=passed)
+                instability = detector.update(chunk.t, values["spin/angle"], values["spin/speed"],
+                                              vibration.orbit(values))
+                if instability is not None:  # stop here: an unstable rotor is not integrated to a blow-up
+                    break
         except SolverError as exc:
             outcome, message = "failed", str(exc)
         except KeyboardInterrupt:
@@ -184,7 +200,9 @@ def run_case(
                 tracker, t_tail, speed_tail, nominal_rate, case.verdict.capture_fraction,
                 case.verdict.capture_revolutions, held_since,
             )
-            if verdict.outcome == "captured":
+            if instability is not None:
+                verdict = verdict.unstable(instability)
+            elif verdict.outcome == "captured":
                 verdict = verdict.weighed(weigh_capture(plan, case, verdict, float(t_tail[-1]), problem.tripped))
             writer.write_verdict(verdict, case.verdict.model_dump())
         if outcome == "running":

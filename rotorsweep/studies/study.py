@@ -3,7 +3,7 @@
 A point is a case resolved from a base case and ``(key, TOML text)`` pairs (the key paths of
 ``--set``), with the file name its values give.  It runs as the pure function :func:`run_point`
 ``(case_toml, output_path) -> Row`` on any worker.  A point whose file already holds a completed
-run (stopped, passed, captured, slow or incomplete) of the same resolved case (equal ``case_hash``)
+run (stopped, passed, captured, slow, incomplete or unstable) of the same resolved case (equal ``case_hash``)
 is not run again.  :func:`run_points` runs what a :class:`Schedule` asks for until it asks for
 nothing more.  Layout of the files: docs/studies.md.
 """
@@ -42,7 +42,7 @@ from ..rotor.case import (
 from ..simulation.runup import run_case
 from .executors import Runner
 
-COMPLETED = ("stopped", "passed", "captured", "slow", "incomplete")
+COMPLETED = ("stopped", "passed", "captured", "slow", "incomplete", "unstable")
 NOT_STARTED = "interrupted before its run-up started"
 STUDY_LOCK = "rotorsweep.lock"  # in a study's directory, held while a sweep or boundary writes there
 SEPARATOR = "__"  # between the KEY=VALUE parts of a point's file name
@@ -217,9 +217,10 @@ class Row:
         return self.outcome in COMPLETED
 
     def passed_at(self, critical: int) -> bool:
-        """Whether the run passed forward critical speed number ``critical`` going up (1 = lowest)."""
+        """Whether the run passed forward critical speed number ``critical`` going up (1 = lowest); an
+        ``unstable`` run passes none (it stopped on a self-excited whirl)."""
         figures = self.passages.get((critical, 1))
-        return figures is not None and figures.passed
+        return figures is not None and figures.passed and self.outcome != "unstable"
 
 
 def row_from_run(run: RunFile) -> Row:

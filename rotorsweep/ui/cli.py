@@ -283,7 +283,7 @@ def run(
         from rotorsweep.simulation import guards
         from rotorsweep.simulation.plan import plan_run
         from rotorsweep.simulation.runup import run_case
-        from rotorsweep.ui.report import balance_line, outcome_line, run_progress, verdict_table
+        from rotorsweep.ui.report import balance_line, instability_line, outcome_line, run_progress, verdict_table
 
         guards.check_run(loaded, output, force)
         plan = plan_run(loaded)
@@ -301,6 +301,8 @@ def run(
             console.print(verdict_table(summary.verdict, title=loaded.title))
         console.print(outcome_line(summary.outcome, summary.verdict.final_speed if summary.verdict else None))
         if summary.verdict is not None and (line := balance_line(summary.verdict)) is not None:
+            console.print(line)
+        if summary.verdict is not None and (line := instability_line(summary.verdict)) is not None:
             console.print(line)
         console.print(f"wrote {output} ({summary.wall_time:.1f} s)")
     if failed:

@@ -137,7 +137,8 @@ def verdict_table(verdict: Verdict, title: str = "", all_columns: bool = False) 
 
 def outcome_line(outcome: str, final_speed: float | None, captured_speed: float | None = None) -> Text:
     """One line: the outcome and the final spin speed."""
-    colour = {"passed": "green", "captured": "red", "slow": "yellow", "incomplete": "yellow", "stopped": "cyan"}.get(
+    colour = {"passed": "green", "captured": "red", "slow": "yellow", "incomplete": "yellow", "stopped": "cyan",
+              "unstable": "red"}.get(
         outcome, "magenta"
     )
     text = Text.assemble("outcome: ", (outcome, f"bold {colour}"))
@@ -176,6 +177,8 @@ def show_run(run: RunFile, console: Console, all_columns: bool = False) -> None:
     console.print(outcome_line(run.outcome, run.verdict.final_speed if run.verdict else None))
     if run.verdict is not None and (line := balance_line(run.verdict)) is not None:
         console.print(line)
+    if run.verdict is not None and (line := instability_line(run.verdict)) is not None:
+        console.print(line)
     if run.message:
         console.print(Text(f"message: {shorten(run.message, MESSAGE_LIMIT)}"))
 
@@ -204,6 +207,17 @@ def modes_table(result: ModalAnalysis) -> Table:
             f"{delta:.4g}",
         )
     return table
+
+
+def instability_line(verdict: Verdict) -> Text | None:
+    """The self-excited whirl that stopped an ``unstable`` run (None for any other)."""
+    w = verdict.instability
+    if w is None:
+        return None
+    sense = "forward" if w.sense > 0 else "backward"
+    return Text(f"unstable: a {sense} whirl at {w.frequency:.2f} rad/s grew from {w.onset_speed:.2f} rad/s "
+                f"(t = {w.onset_time:.3f} s); stopped at {w.speed:.2f} rad/s (t = {w.time:.3f} s), "
+                f"{w.amplitude:.3g} m at node {w.node}, growing at {w.growth_rate:.3g} 1/s", style="red")
 
 
 def onset_caption(onset, top: float) -> str:
