@@ -117,6 +117,8 @@ class WhirlDetector:
     floor: float
     windows: list[Window] = field(default_factory=list)
     _buffer: tuple[np.ndarray, ...] | None = None
+    _least: float = np.inf  # least amplitude since the speed left the last band (m)
+    _growing: int = 0  # windows in a row whose amplitude grew, outside the bands
 
     def update(self, t: np.ndarray, angle: np.ndarray, speed: np.ndarray, z: np.ndarray) -> Instability | None:
         """Add samples: times (s), spin angles (rad), spin speeds (rad/s) and the vibration about the
@@ -161,31 +163,37 @@ class WhirlDetector:
                       whirl_frequency(t, rest[:, node]), in_band)
 
     def judge(self) -> Instability | None:
-        """The instability of the windows so far, by the rule of the module docstring; None if not met."""
-        outside = []
-        for window in reversed(self.windows):  # the windows since the rotor left the last band
-            if window.in_band:
-                break
-            outside.append(window)
-        outside.reverse()
-        if len(outside) <= GROWING_WINDOWS:
+        """The instability of the windows so far, by the rule of the module docstring; None if not met.
+
+        Incremental: the least amplitude since the last band and the length of the final growth are
+        carried from window to window, so a long run costs the same per window.
+        """
+        last = self.windows[-1]
+        before = self.windows[-2] if len(self.windows) > 1 else None
+        if last.in_band:
+            self._least, self._growing = np.inf, 0
             return None
-        amplitude = np.array([w.amplitude for w in outside])
-        frequency = np.array([w.frequency for w in outside[-GROWING_WINDOWS:]])
-        coherent = np.ptp(frequency) <= 2.0 * COHERENCE * abs(frequency.mean())
-        if not (np.all(np.diff(amplitude[-GROWING_WINDOWS - 1:]) > 0) and amplitude[-1] >= GROWTH * amplitude.min()
-                and amplitude[-1] > self.floor and coherent):
+        grew = before is not None and not before.in_band and last.amplitude > before.amplitude
+        self._growing = self._growing + 1 if grew else 0
+        self._least = min(self._least, last.amplitude)
+        if self._growing < GROWING_WINDOWS or last.amplitude < GROWTH * self._least or last.amplitude <= self.floor:
             return None
-        time = np.array([w.time for w in outside])
+        frequency = np.array([w.frequency for w in self.windows[-GROWING_WINDOWS:]])
+        if np.ptp(frequency) > 2.0 * COHERENCE * abs(frequency.mean()):
+            return None
+        first = len(self.windows) - 1 - self._growing  # the window the final growth started from
+        if first > 0 and not self.windows[first - 1].in_band:
+            first -= 1  # and the one before it, whose rate is the last decaying one
+        recent = self.windows[first:]
+        time = np.array([w.time for w in recent])
+        amplitude = np.array([w.amplitude for w in recent])
         rate = np.diff(np.log(amplitude)) / np.diff(time)  # at the midpoints of the windows' mid-times
         onset = _onset(0.5 * (time[1:] + time[:-1]), rate, time)
-        speeds = np.array([w.speed for w in outside])
-        last = outside[-1]
         sense = 1 if last.frequency * (last.speed if last.speed != 0 else 1.0) > 0 else -1
         return Instability(
-            onset_time=onset, onset_speed=float(np.interp(onset, time, speeds)), time=last.time, speed=last.speed,
-            frequency=abs(last.frequency), sense=sense, growth_rate=float(rate[-1]), amplitude=last.amplitude,
-            node=last.node + 1,
+            onset_time=onset, onset_speed=float(np.interp(onset, time, [w.speed for w in recent])), time=last.time,
+            speed=last.speed, frequency=abs(last.frequency), sense=sense, growth_rate=float(rate[-1]),
+            amplitude=last.amplitude, node=last.node + 1,
         )
 
 
