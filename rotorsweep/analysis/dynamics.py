@@ -199,7 +199,8 @@ class RotorDynamics:
         """``M(q)`` and ``f(q, q_d)`` of Lagrange's equations (eq 31) without drive and load torque.
 
         ``f`` collects ``dT/dq - (dM/dt) q_d`` (gyroscopic and 4th-order inertia terms),
-        ``-dU/dq`` and ``-C q_d``; its last entry is the spin equation's.
+        ``-dU/dq``, ``-C q_d`` and the rotating damper's ``-dD/dq_d`` (docs/model.md, sect. 13); its last
+        entry is the spin equation's.
         """
         p = self.polar.size
         values = self.fields @ np.column_stack((q, qd))

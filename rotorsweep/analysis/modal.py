@@ -1,7 +1,8 @@
 """Linear modal analysis of the rotor: natural frequencies, Campbell diagram, critical speeds.
 
 At a constant spin speed ``Omega`` the linearised rotor obeys
-``M x'' + (C + Omega G) x' + K x = 0`` (``M`` includes the unbalance point masses).  With
+``M x'' + (C + Omega G) x' + (K - Omega C_r J) x = 0`` (``M`` includes the unbalance point masses,
+``C_r J`` is the circulatory stiffness of the shaft's rotating damping, docs/model.md sect. 13).  With
 ``M = L L'`` and ``x = L^-T y`` this is the mass-normalised first-order system
 ``z' = A(Omega) z``, ``z = (y, y')``, ``A = [[0, I], [-L^-1 K L^-T, -L^-1 (C + Omega G) L^-T]]``,
 whose eigenvalues ``lambda = -zeta omega_n + i omega_d`` give the damped natural frequency

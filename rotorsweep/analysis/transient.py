@@ -368,6 +368,8 @@ def _solve(problem, motion, tripped, t0, t1, y, t_eval, rtol, atol, method):
                             atol=atol, events=problem.events(motion, tripped) or None)
     except (np.linalg.LinAlgError, ValueError, FloatingPointError) as exc:
         raise SolverError(f"the solver failed near t = {t0:.6g} s: {exc}") from exc
+    sol.t = np.asarray(sol.t, dtype=float)  # an event before the first output time leaves no samples: an empty list
+    sol.y = np.asarray(sol.y, dtype=float).reshape(y.size, sol.t.size)
     if sol.status == -1 or not np.all(np.isfinite(sol.y)):
         raise SolverError(f"the solver failed between t = {t0:.6g} s and {t1:.6g} s: {sol.message}")
     return sol

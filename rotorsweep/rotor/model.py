@@ -10,7 +10,9 @@ the 2nd-order (linear) parts of those energies:
 * ``mass``: ``1/2 x' M x = 1/2 sum_k [m (u'^2 + v'^2) + J_t (theta'^2 + phi'^2)]`` (eqs 15-16),
 * ``stiffness``: ``1/2 x' K x = 1/2 sum_k EI (theta_z^2 + phi_z^2)`` (eq 21) plus bearings,
 * ``spin_coupling`` ``S``: ``sum_k J_p theta_k phi_dot_k = x' S' x_dot`` (eq 15), whose
-  skew part ``G = S - S'`` is the gyroscopic matrix: ``M x_dd + (C + psi_dot G) x_dot + K x = F``.
+  skew part ``G = S - S'`` is the gyroscopic matrix: ``M x_dd + (C + psi_dot G) x_dot + K x = F``,
+* ``damping`` ``C``: the bearings' plus the shaft's material damping ``beta_s K_shaft + beta_r K_shaft``;
+  the rotating part ``C_r = beta_r K_shaft`` adds the circulatory stiffness ``-psi_dot C_r J`` (model.md sect. 13).
 """
 
 from __future__ import annotations

@@ -107,7 +107,7 @@ def test_viscous_load_with_a_soft_start(jeffcott, tmp_path):
 def test_trip_coasts_down_under_the_coulomb_load_and_stops(jeffcott, tmp_path):
     """0.02 N m against 0.005 N m until the trip at 1 s, then coasting: the speed falls at T_L / J and stops."""
     drive = {"kind": "torque", "torque": 0.02, "load_torque": 0.005, "trip_time": 1.0}
-    res, j = rigid_run(jeffcott, tmp_path, drive, duration=4.0)
+    res, j = rigid_run(jeffcott, tmp_path, drive, duration=4.5)  # the stop (4 s) well inside the run
     top = 0.015 / j
     stop = 1.0 + top * j / 0.005
     expected = np.where(res.t <= 1.0, 0.015 * res.t / j, np.maximum(top - 0.005 / j * (res.t - 1.0), 0.0))
