@@ -1,7 +1,8 @@
 """Linear modal analysis of the rotor: natural frequencies, Campbell diagram, critical speeds.
 
 At a constant spin speed ``Omega`` the linearised rotor obeys
-``M x'' + (C + Omega G) x' + K x = 0`` (``M`` includes the unbalance point masses).  With
+``M x'' + (C + Omega G) x' + (K - Omega C_r J) x = 0`` (``M`` includes the unbalance point masses,
+``C_r J`` is the circulatory stiffness of the shaft's rotating damping, docs/model.md sect. 14).  With
 ``M = L L'`` and ``x = L^-T y`` this is the mass-normalised first-order system
 ``z' = A(Omega) z``, ``z = (y, y')``, ``A = [[0, I], [-L^-1 K L^-T, -L^-1 (C + Omega G) L^-T]]``,
 whose eigenvalues ``lambda = -zeta omega_n + i omega_d`` give the damped natural frequency
@@ -106,6 +107,26 @@ class CriticalSpeeds:
         return log_decrement(self.damping_ratio)
 
 
+ONSET_POINTS = 81
+"""Speeds of the grid on which the onset of instability is bracketed before ``brentq`` refines it."""
+ONSET_FLOOR = 1e-6
+"""A damping ratio below ``-ONSET_FLOOR`` at a grid speed is an unstable mode (above: rounding of an undamped one)."""
+
+
+@dataclass(frozen=True)
+class InstabilityOnset:
+    """The lowest spin speed ``speed`` (rad/s) where a mode's damping ratio crosses zero, from below it is stable.
+
+    ``frequency`` (rad/s) is that mode's damped natural frequency there, ``whirl`` +1 forward, -1 backward,
+    0 planar, ``mode_shape`` (n_dofs,) complex, largest translation 1 (m); ``speed`` 0: unstable at rest.
+    """
+
+    speed: float
+    frequency: float
+    whirl: int
+    mode_shape: np.ndarray
+
+
 @dataclass(frozen=True)
 class ModalAnalysis:
     """Everything ``rotorsweep modes`` computes for one rotor.
@@ -120,6 +141,7 @@ class ModalAnalysis:
     natural_mode_shape: np.ndarray
     campbell: Campbell
     critical_speeds: CriticalSpeeds
+    instability: InstabilityOnset | None = None  # the lowest speed where a mode's damping ratio crosses zero
 
 
 def _translations(n_dofs: int) -> tuple[np.ndarray, np.ndarray]:
@@ -211,6 +233,8 @@ def _state_operators(model: RotorModel, basis: np.ndarray | None = None) -> _Sta
     zero, eye = np.zeros_like(k), np.eye(k.shape[0])
     a0 = np.block([[zero, eye], [-k, -c]])
     a1 = np.block([[zero, zero], [zero, -g]])
+    if model.rotating_damping is not None:  # the stiffness -Omega C_r J of the rotating damping (model.md sect. 14)
+        a1 = np.block([[zero, zero], [transform @ model.rotating_circulatory @ transform.T, -g]])
     if not model.bearings.tabulated:
         return _StateOperators(a0=a0, a1=a1, back=back.astype(complex))
     changes = np.array([np.block([[zero, zero], [-transform @ dk @ transform.T, -transform @ dc @ transform.T]])
@@ -290,12 +314,15 @@ def modes_below(model: RotorModel, frequency: float, speed: float, basis: np.nda
 
     On the model, or on its projection on a mass-normalised ``basis`` (faster; the low modes are
     the same).  Gyroscopic coupling lowers backward whirl frequencies with speed, so this count
-    at the top speed of a run can exceed the count at rest.
+    at the top speed of a run can exceed the count at rest.  Modes with damping ratio >=
+    ``RESONANT_DAMPING`` are not counted: the circulatory stiffness of rotating damping gives the
+    overdamped high modes of a shaft (``zeta = beta_r omega / 2``) small imaginary parts.
     """
     ops = _state_operators(model, basis)
     eigenvalue = np.linalg.eigvals(ops.at(np.array([float(speed)]))[0])
     floor = np.sqrt(np.finfo(float).eps) * np.abs(eigenvalue).max()
-    return int(np.sum((eigenvalue.imag > floor) & (eigenvalue.imag <= frequency)))
+    resonant = -eigenvalue.real < RESONANT_DAMPING * np.abs(eigenvalue)  # not an overdamped pair (see below)
+    return int(np.sum((eigenvalue.imag > floor) & (eigenvalue.imag <= frequency) & resonant))
 
 
 def _track(spectrum: _Spectrum, count: int) -> np.ndarray:
@@ -429,6 +456,51 @@ def forward_content(ops: _StateOperators, speed: float, eigenvalue: complex, sha
     forward = np.sum(np.abs(force_shape[u] + 1j * force_shape[v]) ** 2)
     backward = np.sum(np.abs(force_shape[u] - 1j * force_shape[v]) ** 2)
     return float(forward / (forward + backward))
+def instability_onset(model: RotorModel, max_speed: float, points: int = ONSET_POINTS) -> InstabilityOnset | None:
+    """The lowest speed in ``[0, max_speed]`` (rad/s) where a mode's damping ratio crosses zero; None if none does.
+
+    On ``points`` equal speeds the first with a damping ratio below ``-ONSET_FLOOR`` names the unstable
+    mode (the least damped there); it is followed back down by MAC to the last grid speed where it was
+    stable, and ``brentq`` finds the zero of its damping ratio ``-Re lambda / |lambda|`` in between, on
+    the same branch, to ``CRITICAL_RTOL``.  A mode that turns unstable and stable again within one grid
+    step is missed.  Cost: one batched eigen-solve of ``points`` matrices plus a few single ones.
+    """
+    if not (np.isfinite(max_speed) and max_speed > 0) or points < 2:
+        raise ValueError("max_speed must be a finite speed > 0 (rad/s) and points >= 2")
+    ops = _state_operators(model)
+    spectrum = _spectrum(ops, np.linspace(0.0, max_speed, points))
+    with np.errstate(invalid="ignore"):
+        zeta = -spectrum.eigenvalue.real / np.abs(spectrum.eigenvalue)
+    unstable = np.flatnonzero(np.nanmin(np.where(np.isnan(zeta), np.inf, zeta), axis=1) < -ONSET_FLOOR)
+    if not unstable.size:
+        return None
+
+    def mode_at(omega: float, reference: np.ndarray) -> tuple[complex, np.ndarray]:
+        here = _spectrum(ops, np.array([omega]))
+        best = int(np.argmax(mac(reference[None, :], here.shape[0, : here.available[0]])[0]))
+        return here.eigenvalue[0, best], here.shape[0, best]
+
+    top = int(unstable[0])
+    reference = spectrum.shape[top, int(np.nanargmin(zeta[top]))]
+    below = top
+    while below > 0:  # follow the mode down to where it is stable
+        candidates = spectrum.shape[below - 1, : spectrum.available[below - 1]]
+        j = int(np.argmax(mac(reference[None, :], candidates)[0]))
+        if zeta[below - 1, j] >= 0:
+            break
+        below, reference = below - 1, candidates[j]
+    if below == 0:
+        eigenvalue, shape = mode_at(0.0, reference)
+        return InstabilityOnset(0.0, float(eigenvalue.imag), int(whirl_direction(shape)), shape)
+
+    def damping_ratio(omega: float) -> float:
+        eigenvalue = mode_at(omega, reference)[0]
+        return float(-eigenvalue.real / abs(eigenvalue))
+
+    grid = spectrum.speed
+    root = brentq(damping_ratio, grid[below - 1], grid[below], rtol=CRITICAL_RTOL, xtol=CRITICAL_RTOL * max_speed)
+    eigenvalue, shape = mode_at(root, reference)
+    return InstabilityOnset(float(root), float(eigenvalue.imag), int(whirl_direction(shape)), shape)
 
 
 def modal_analysis(model: RotorModel, max_speed: float, speeds: int, count: int) -> ModalAnalysis:
@@ -440,6 +512,7 @@ def modal_analysis(model: RotorModel, max_speed: float, speeds: int, count: int)
         natural_mode_shape=shapes[:count],
         campbell=campbell(model, np.linspace(0.0, max_speed, speeds), count),
         critical_speeds=critical_speeds(model, max_speed),
+        instability=instability_onset(model, max_speed),
     )
 
 
@@ -451,5 +524,10 @@ def summary(result: ModalAnalysis) -> dict[str, object]:
             "forward": result.critical_speeds.forward.tolist(),
             "backward": result.critical_speeds.backward.tolist(),
             "excited": result.critical_speeds.speed[result.critical_speeds.excited].tolist(),
+        },
+        "instability_onset_speed": None if result.instability is None else result.instability.speed,
+        "instability": None if result.instability is None else {
+            "speed": result.instability.speed, "frequency": result.instability.frequency,
+            "whirl": {1: "forward", -1: "backward"}.get(result.instability.whirl, "planar"),
         },
     }

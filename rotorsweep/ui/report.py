@@ -149,7 +149,8 @@ def verdict_table(verdict: Verdict, title: str = "", all_columns: bool = False) 
 
 def outcome_line(outcome: str, final_speed: float | None, captured_speed: float | None = None) -> Text:
     """One line: the outcome and the final spin speed."""
-    colour = {"passed": "green", "captured": "red", "slow": "yellow", "incomplete": "yellow", "stopped": "cyan"}.get(
+    colour = {"passed": "green", "captured": "red", "slow": "yellow", "incomplete": "yellow", "stopped": "cyan",
+              "unstable": "red"}.get(
         outcome, "magenta"
     )
     text = Text.assemble("outcome: ", (outcome, f"bold {colour}"))
@@ -188,6 +189,8 @@ def show_run(run: RunFile, console: Console, all_columns: bool = False) -> None:
     console.print(outcome_line(run.outcome, run.verdict.final_speed if run.verdict else None))
     if run.verdict is not None and (line := balance_line(run.verdict)) is not None:
         console.print(line)
+    if run.verdict is not None and (line := instability_line(run.verdict)) is not None:
+        console.print(line)
     if run.message:
         console.print(Text(f"message: {shorten(run.message, MESSAGE_LIMIT)}"))
 
@@ -207,6 +210,7 @@ def modes_table(result: ModalAnalysis) -> Table:
     table.caption = "at rest: damped natural frequency of the same branch at zero speed"
     if not s.speed.size:
         table.caption = f"no branch crosses omega = Omega below {top:.6g} rad/s"
+    table.caption += "\n" + onset_caption(result.instability, top)
     names = {1: "forward", -1: "backward", 0: "planar"}
     rows = zip(s.speed, s.whirl, s.rest_frequency, s.damping_ratio, s.log_decrement, strict=True)
     for i, (speed, whirl, rest, zeta, delta) in enumerate(rows, start=1):
@@ -215,6 +219,26 @@ def modes_table(result: ModalAnalysis) -> Table:
             f"{delta:.4g}",
         )
     return table
+
+
+def instability_line(verdict: Verdict) -> Text | None:
+    """The self-excited whirl that stopped an ``unstable`` run (None for any other)."""
+    w = verdict.instability
+    if w is None:
+        return None
+    sense = "forward" if w.sense > 0 else "backward"
+    return Text(f"unstable: a {sense} whirl at {w.frequency:.2f} rad/s grew from {w.onset_speed:.2f} rad/s "
+                f"(t = {w.onset_time:.3f} s); stopped at {w.speed:.2f} rad/s (t = {w.time:.3f} s), "
+                f"{w.amplitude:.3g} m at node {w.node}, growing at {w.growth_rate:.3g} 1/s", style="red")
+
+
+def onset_caption(onset, top: float) -> str:
+    """The onset of instability of ``rotorsweep modes`` (an ``InstabilityOnset`` or None) in one line."""
+    if onset is None:
+        return f"stable up to {top:.6g} rad/s: no damping ratio crosses zero"
+    whirl = {1: "forward", -1: "backward", 0: "planar"}[onset.whirl]
+    return (f"instability onset: {onset.speed:.2f} rad/s ({onset.speed * RPM_PER_RAD_S:.0f} rpm), "
+            f"{whirl} mode at {onset.frequency:.2f} rad/s")
 
 
 def response_table(result: ResponseResult) -> Table:

@@ -1,6 +1,7 @@
 """The case keys of the beam element: shaft.beam, material.shear_modulus and material.poisson_ratio."""
 
 import re
+import tomllib
 
 import pytest
 
@@ -17,10 +18,18 @@ def timoshenko(**material) -> dict:
     return case
 
 
-def test_euler_bernoulli_is_the_default_and_is_written_out():
+def test_euler_bernoulli_is_the_default_and_only_another_beam_is_written_out():
+    """The resolved case leaves the default beam out, so cases written before the key hash as they did."""
     case = case_from_dict(paper_dict())
     assert case.shaft.beam == "euler-bernoulli"
-    assert 'beam = "euler-bernoulli"' in case_to_toml(case)
+    assert "beam" not in case_to_toml(case)
+    data = paper_dict()
+    data["shaft"]["beam"] = "timoshenko"
+    data["material"]["poisson_ratio"] = 0.33
+    data["model"] = {"order": 2}
+    timoshenko = case_from_dict(data)
+    assert 'beam = "timoshenko"' in case_to_toml(timoshenko)
+    assert case_from_dict(tomllib.loads(case_to_toml(timoshenko))) == timoshenko
 
 
 @pytest.mark.parametrize("given, shear, poisson", [

@@ -132,6 +132,10 @@ class Shaft(_Frozen):
     beam: Literal[tuple(ELEMENTS)] = "euler-bernoulli"
     """The beam element (``rotor.elements.ELEMENTS``): ``euler-bernoulli`` (the paper) or ``timoshenko``
     (shear deformation; needs ``material.shear_modulus`` or ``material.poisson_ratio`` and ``model.order = 2``)."""
+    rotating_damping: Real = _quantity(0.0, unit="s", ge=0)
+    """beta_r: material damping C_r = beta_r K_shaft acting in the rotating frame (docs/model.md, sect. 14)."""
+    stationary_damping: Real = _quantity(0.0, unit="s", ge=0)
+    """beta_s: damping C_s = beta_s K_shaft acting in the fixed frame (docs/model.md, sect. 14)."""
 
     @model_validator(mode="after")
     def _one_form(self) -> Shaft:
@@ -155,6 +159,11 @@ class Shaft(_Frozen):
     def _dump(self, handler: Any) -> dict[str, Any]:
         data = handler(self)
         data.pop("section" if not self.section else "inner_radius", None)
+        for key in ("rotating_damping", "stationary_damping"):  # an undamped shaft dumps (and hashes) as before
+            if not data.get(key):
+                data.pop(key, None)
+        if data.get("beam") == "euler-bernoulli":  # so does the default beam: earlier studies' points are reused
+            data.pop("beam")
         return data
 
     def sections(self) -> tuple[ShaftSection, ...]:
