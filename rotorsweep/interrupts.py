@@ -73,6 +73,12 @@ def start() -> None:
     _State.received, _State.depth = 0, 0
 
 
+def requested() -> bool:
+    """Whether SIGINT or SIGTERM arrived during this command, even if the KeyboardInterrupt it raised was lost
+    (raised where Python can only print it, such as a finaliser)."""
+    return bool(_State.received)
+
+
 @contextlib.contextmanager
 def deferred() -> Iterator[None]:
     """Hold the first interrupt during the body; raise it once the body has completed."""

@@ -44,7 +44,10 @@ def exclusive(lock: Path, subject: str | Path) -> Iterator[None]:
     lock counts only while ``lock`` still names the locked file.
     """
     while True:
-        fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o644)
+        try:
+            fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o644)
+        except OSError as exc:
+            raise OutputError(f"{subject}: cannot create its lock file {lock} ({exc.strerror})") from None
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
@@ -98,17 +101,48 @@ def _check_not_input(path: Path, inputs: Sequence[str | Path], option: str) -> N
             raise OutputError(f"{option} {path}: that is the input {given}; write the output elsewhere")
 
 
+FS_IOC_GETFLAGS = 0x80086601  # Linux ioctl: a file's attributes (chattr)
+UNREPLACEABLE_FLAGS = 0x10 | 0x20  # FS_IMMUTABLE_FL, FS_APPEND_FL: not even root may replace such a file
+
+
+def _unreplaceable(path: Path) -> bool:
+    """Whether the existing file ``path`` is immutable or append-only (``chattr +i``, ``+a``; Linux)."""
+    try:
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK)
+    except OSError:
+        return False
+    try:
+        flags = fcntl.ioctl(fd, FS_IOC_GETFLAGS, b"\0" * 8)
+    except OSError:  # no such attributes on this file system
+        return False
+    finally:
+        os.close(fd)
+    return bool(int.from_bytes(flags[:4], sys.byteorder) & UNREPLACEABLE_FLAGS)
+
+
+def _check_replaceable(path: Path, option: str) -> None:
+    """Raise OutputError unless ``path`` is a new name or a regular file that may be replaced."""
+    if path.is_dir():
+        raise OutputError(f"{option} {path}: is a directory; give a file name, e.g. {path / 'out.h5'}")
+    if path.exists() and not path.is_file():
+        raise OutputError(f"{option} {path}: is not a regular file (a device, a FIFO or a socket); "
+                          "give the name of a new or a regular file")
+    if path.is_file() and _unreplaceable(path):
+        raise OutputError(f"{option} {path}: is immutable or append-only (chattr); it cannot be replaced")
+    if path.suffix.lower() == ".toml":
+        raise OutputError(f"{option} {path}: a .toml name is a case file's; give the output another name")
+
+
 def check_output_file(path: str | Path, inputs: Sequence[str | Path] = (), option: str = "-o") -> None:
     """Raise OutputError, before any work, unless ``path`` can be written as a new or replaced file.
 
-    Refused: a name too long for the filesystem, a directory, one of the ``inputs``, a
-    directory that cannot be created or written, and a file another process is writing.
-    Missing parent directories are created.
+    Refused: a name too long for the filesystem, a directory, a device, FIFO or socket, an
+    immutable file, a ``.toml`` name, one of the ``inputs``, a directory that cannot be created or
+    written, and a file another process is writing.  Missing parent directories are created.
     """
     path = Path(path)
     _check_names(path, option)
-    if path.is_dir():
-        raise OutputError(f"{option} {path}: is a directory; give a file name, e.g. {path / 'out.h5'}")
+    _check_replaceable(path, option)
     _check_not_input(path, inputs, option)
     _make_directory(path.parent, path, option)
     with exclusive(file_lock(path), path):

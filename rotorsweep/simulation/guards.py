@@ -1,4 +1,4 @@
-"""Guards that ``run`` and ``modes`` apply before they start.
+"""Guards that ``run``, ``modes``, ``response`` and the studies apply before they start.
 
 * Plausibility: material, shaft and bearing values within physical bounds, an unbalance that is a
   small part of the rotor; else a :class:`CaseError` (exit 2) naming the key.
@@ -21,6 +21,7 @@ import math
 import os
 import resource
 import shutil
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -316,6 +317,35 @@ def check_run(case: Case, output: Path, force: bool = False) -> None:
         raise CaseError(problem)
     if not force:
         _check_size(run_needs(case, _nodes(case)), output)
+
+
+def check_points(points: Sequence[tuple[str, Case, Path]], directory: Path, force: bool = False) -> None:
+    """Refuse a study before any runs if ``run`` would refuse one of its points.
+
+    ``points`` are ``(label, case, run file)``.  Every point must be plausible (CaseError); unless
+    ``force``, each must fit in RAM and on disk, and the run files not there yet must fit on the
+    disk together (TooLarge).  Each message names the point by its ``label``.
+    """
+    for label, case, _ in points:
+        problem = implausible(case) or unbalance_problem(case)
+        if problem:
+            raise CaseError(f"point {label}: {problem}")
+    if force:
+        return
+    free = {"RAM": free_memory(), "disk": free_disk(directory / "x")}
+    where = {"RAM": "available", "disk": f"free in {Path(directory).resolve()}"}
+    total, new = 0.0, 0
+    for label, case, path in points:
+        needs = run_needs(case, _nodes(case))
+        message = excess(needs, free, where)
+        if message:
+            raise TooLarge(f"point {label}: {message}")
+        if not Path(path).exists():
+            total += sum(n.size for n in needs if n.resource == "disk")
+            new += 1
+    if total > free["disk"]:
+        raise TooLarge(f"the {new} run files of the study: need about {size_text(total)} of disk, "
+                       f"{size_text(free['disk'])} {where['disk']}")
 
 
 def check_run_effort(case: Case, plan, force: bool = False) -> None:

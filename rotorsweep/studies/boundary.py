@@ -33,6 +33,7 @@ from .study import (
     Column,
     Point,
     Row,
+    check_study,
     column_name,
     is_number,
     parse_vary,
@@ -327,12 +328,19 @@ class _Bisections:
 
 
 def run_boundary(
-    study: BoundaryStudy, directory: str | Path, runner: Runner, progress: ProgressCallback | None = None
+    study: BoundaryStudy, directory: str | Path, runner: Runner, progress: ProgressCallback | None = None,
+    force: bool = False,
 ) -> BoundaryResult:
-    """Run every search to its tolerance and write ``boundary.csv`` and ``boundary.h5`` in ``directory``."""
+    """Run every search to its tolerance and write ``boundary.csv`` and ``boundary.h5`` in ``directory``.
+
+    Both ends of every bracket go through the guards of ``run`` first (``force`` as for ``run``): one
+    refused end refuses the study before any runs.
+    """
+    ends = [study.point(i, end) for i in range(len(study.values)) for end in (study.start(i), study.high)]
+    check_study(ends, Path(directory), force)
     with study_directory(directory) as directory:
         bisections = _Bisections(study)
-        tally = run_points(bisections, directory, runner, progress)
+        tally = run_points(bisections, directory, runner, progress, force)
         result = BoundaryResult(study, directory, tuple(bisections.searches), tally.ran, tally.reused)
         write_boundary(directory, result)
     return result

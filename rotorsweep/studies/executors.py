@@ -7,7 +7,8 @@ more tasks may be submitted.  ``fn`` must be a module-level function of picklabl
 
 The local pool (:class:`LocalPool`) survives a worker that dies (its task fails with the
 reason), and its workers end with the process that started them.  After an interrupt,
-:meth:`Runner.stop` yields what the running tasks made of it.
+:meth:`Runner.stop` passes it on to the running tasks and yields what they made of it; a worker
+still busy :data:`STOP_GRACE` seconds later is killed.
 """
 
 from __future__ import annotations
@@ -35,29 +36,36 @@ DASK_INSTALL = "pip install 'rotorsweep[dask]'"
 CONNECT_TIMEOUT = 10.0  # s, to reach a Dask scheduler and hear its greeting
 GREETING_LIMIT = 2**20  # bytes: a Dask scheduler's first message (its handshake) is far smaller
 
+STOP_GRACE = 10.0  # s: how long the running points of an interrupted study may take to write their files
+ABANDONED = f"interrupted: its worker did not stop within {STOP_GRACE:g} s of the interrupt and was killed"
+
 Completion = tuple[Hashable, Any, str | None]  # (tag, value or None, error message or None)
 
 
 class Runner:
     """Tagged tasks on a pool of workers.
 
-    ``start(fn, args)`` returns a future (with ``result()``), ``first_done(futures)`` blocks until
-    at least one has finished and returns the finished ones, ``shutdown(pending)`` releases the
-    pool, cancelling what has not run.  With a ``capacity``, at most that many tasks are handed
-    to the pool at once and the rest wait here, so an interrupt leaves no queued task to start.
+    ``start(fn, args)`` returns a future (with ``result()``), ``first_done(futures[, timeout])``
+    blocks until at least one has finished (or ``timeout`` s have passed) and returns the finished
+    ones, ``shutdown(pending)`` releases the pool, cancelling what has not run.  With a ``capacity``,
+    at most that many tasks are handed to the pool at once and the rest wait here, so an interrupt
+    leaves no queued task to start.
     """
 
     def __init__(
         self,
         start: Callable[[Callable[..., Any], tuple], Any],
-        first_done: Callable[[list], set],
+        first_done: Callable[..., set],
         shutdown: Callable[[list], None],
         capacity: int | None = None,
-        interruptible_tasks: bool = False,
+        interrupt: Callable[[list], None] | None = None,
+        kill: Callable[[list], None] | None = None,
     ) -> None:
+        """``interrupt(futures)`` passes an interrupt on to running tasks and ``kill(futures)`` ends their
+        workers; without them (Dask) the running tasks are cancelled instead."""
         self._start, self._first_done, self._shutdown = start, first_done, shutdown
         self._capacity = capacity
-        self._interruptible_tasks = interruptible_tasks
+        self._interrupt, self._kill = interrupt, kill
         self._pending: dict[Any, Hashable] = {}
         self._backlog: deque[tuple[Hashable, Callable[..., Any], tuple]] = deque()
         self._finished: deque[Completion] = deque()  # taken from the pool, not yet handed to the caller
@@ -82,20 +90,38 @@ class Runner:
                     self._fill()
             yield self._finished.popleft()
 
-    def stop(self) -> Iterator[Completion]:
-        """After an interrupt: start nothing more, and yield the tasks that were running as they end.
+    def stop(self, grace: float = STOP_GRACE) -> Iterator[Completion]:
+        """After an interrupt: start nothing more, interrupt the running tasks and yield them as they end.
 
-        On the local pool the running points end soon (interrupted, if the signal reached their
-        workers, else complete); Dask tasks cannot be interrupted and are cancelled instead.
+        On the local pool every running point gets the interrupt (even one sent to this process
+        alone) and ends at its next chunk, interrupted; a worker still busy after ``grace`` s is
+        killed and its task yields :data:`ABANDONED`.  Dask tasks cannot be interrupted and are
+        cancelled instead.
         """
         self._backlog.clear()
         while self._finished:
             yield self._finished.popleft()
-        if not self._interruptible_tasks:
+        if self._interrupt is None:
             return
+        with interrupts.deferred():
+            self._interrupt(list(self._pending))
+        deadline = time.monotonic() + grace
         while self._pending:
-            for future in self._first_done(list(self._pending)):
+            left = deadline - time.monotonic()
+            done = self._first_done(list(self._pending), max(left, 0.0)) if left > 0 else set()
+            if not done:
+                break
+            for future in done:
                 yield self._pending.pop(future), *_outcome(future)
+        if self._pending:
+            abandoned = list(self._pending)
+            self._kill(abandoned)
+            dying = abandoned
+            while dying:  # collect their deaths, so that the pool replaces the workers
+                done = self._first_done(dying)
+                dying = [future for future in dying if future not in done]
+            for future in abandoned:
+                yield self._pending.pop(future), None, ABANDONED
 
     def close(self) -> None:
         """Drop the tasks not started, cancel those not finished and release the workers."""
@@ -254,8 +280,8 @@ class LocalPool:
                 worker.conn.send((fn, args))
         return _Task(worker)
 
-    def first_done(self, tasks: list[_Task]) -> set[_Task]:
-        """Block until a task's worker answers or dies; the finished tasks.
+    def first_done(self, tasks: list[_Task], timeout: float | None = None) -> set[_Task]:
+        """Block until a task's worker answers or dies (at most ``timeout`` s); the finished tasks.
 
         A task answered but not yet returned (an interrupt came in between) is returned at once.
         """
@@ -263,7 +289,7 @@ class LocalPool:
         if done:
             return done
         by_handle = {t.worker.conn: t for t in tasks} | {t.worker.process.sentinel: t for t in tasks}
-        done = {by_handle[handle] for handle in connection.wait(list(by_handle))}
+        done = {by_handle[handle] for handle in connection.wait(list(by_handle), timeout)}
         with interrupts.deferred():
             for task in done:
                 task.collect()
@@ -272,6 +298,20 @@ class LocalPool:
                 else:
                     task.worker.stop()
         return done
+
+    @staticmethod
+    def interrupt(running: list[_Task]) -> None:
+        """Send SIGINT to the workers of the running tasks: each stops its point at the next chunk."""
+        for task in running:
+            with contextlib.suppress(OSError):
+                os.kill(task.worker.process.pid, signal.SIGINT)
+
+    @staticmethod
+    def kill(running: list[_Task]) -> None:
+        """End the workers of the running tasks at once (SIGKILL)."""
+        for task in running:
+            with contextlib.suppress(OSError):
+                task.worker.process.kill()
 
     def shutdown(self, running: list[_Task]) -> None:
         """Let the running tasks end (results dropped), then stop every worker."""
@@ -292,7 +332,7 @@ def local_runner(jobs: int) -> Runner:
     """
     use_single_threaded_blas()
     pool = LocalPool()
-    return Runner(pool.start, pool.first_done, pool.shutdown, capacity=jobs, interruptible_tasks=True)
+    return Runner(pool.start, pool.first_done, pool.shutdown, capacity=jobs, interrupt=pool.interrupt, kill=pool.kill)
 
 
 def quiet_warnings() -> None:
@@ -377,14 +417,19 @@ def dask_runner(address: str) -> Runner:
     )
 
 
-@contextlib.contextmanager
-def open_runner(jobs: int | None = None, scheduler: str | None = None) -> Iterator[Runner]:
-    """A Dask runner on ``scheduler`` (``tcp://host:port``), else a local pool of ``jobs`` (default: all cores)."""
+def check_runner(jobs: int | None = None, scheduler: str | None = None) -> None:
+    """Raise InputError for ``jobs`` below 1, or ``jobs`` given with a ``scheduler``."""
     if scheduler is not None and jobs is not None:
         raise InputError("jobs", jobs, "give {jobs} (local processes) or {scheduler} (a Dask cluster), not both",
                          ("jobs", "scheduler"))
     if jobs is not None and jobs < 1:
         raise InputError("jobs", jobs, "expected an integer >= 1")
+
+
+@contextlib.contextmanager
+def open_runner(jobs: int | None = None, scheduler: str | None = None) -> Iterator[Runner]:
+    """A Dask runner on ``scheduler`` (``tcp://host:port``), else a local pool of ``jobs`` (default: all cores)."""
+    check_runner(jobs, scheduler)
     runner = dask_runner(scheduler) if scheduler is not None else local_runner(jobs or os.cpu_count() or 1)
     try:
         yield runner

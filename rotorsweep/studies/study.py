@@ -2,7 +2,9 @@
 
 A point is a case resolved from a base case and ``(key, TOML text)`` pairs (the key paths of
 ``--set``), with the file name its values give.  It runs as the pure function :func:`run_point`
-``(case_toml, output_path) -> Row`` on any worker.  A point whose file already holds a completed
+``(case_toml, output_path, force) -> Row`` on any worker.  Before any runs, every point goes through the
+guards of ``run`` (:func:`check_study`); the steps guard, which needs the point's plan, runs on the
+worker and makes a ``refused`` row.  A point whose file already holds a completed
 run (stopped, passed, captured, slow or incomplete) of the same resolved case (equal ``case_hash``)
 is not run again.  :func:`run_points` runs what a :class:`Schedule` asks for until it asks for
 nothing more.  Layout of the files: docs/studies.md.
@@ -25,7 +27,8 @@ from typing import Any, Protocol
 import h5py
 import numpy as np
 
-from ..errors import CaseError, InputError
+from .. import interrupts
+from ..errors import CaseError, InputError, TooLong
 from ..files.h5io import dataset, exclusive
 from ..files.results import RunFile, read_run
 from ..progress import ProgressCallback
@@ -39,11 +42,14 @@ from ..rotor.case import (
     read_toml,
     value_text,
 )
+from ..simulation import guards
+from ..simulation.plan import plan_run
 from ..simulation.runup import run_case
-from .executors import Runner
+from .executors import ABANDONED, Runner
 
 COMPLETED = ("stopped", "passed", "captured", "slow", "incomplete")
 NOT_STARTED = "interrupted before its run-up started"
+REFUSED = "refused"  # the outcome of a point whose run-up would take too many steps
 STUDY_LOCK = "rotorsweep.lock"  # in a study's directory, held while a sweep or boundary writes there
 SEPARATOR = "__"  # between the KEY=VALUE parts of a point's file name
 _UNSAFE = re.compile(r"[^A-Za-z0-9._=+,-]")
@@ -145,6 +151,11 @@ class Point:
     case: Case
     file: str
 
+    @property
+    def label(self) -> str:
+        """The point as its ``KEY=VALUE`` pairs: ``unbalance.0.mass=0.006, drive.torque=0.1``."""
+        return ", ".join(f"{k}={value_text(v, compact=True)}" for k, v in self.values)
+
 
 def resolve_point(base: Mapping[str, Any], pairs: Sequence[tuple[str, str]]) -> Point:
     """Apply ``(key, TOML text)`` pairs to the raw base case and validate; problems raise CaseError."""
@@ -166,8 +177,7 @@ def unique_files(points: Sequence[Point]) -> None:
     seen: dict[str, Point] = {}
     for point in points:
         if point.file in seen:
-            first, second = (", ".join(f"{k}={value_text(v, compact=True)}" for k, v in p.values)
-                             for p in (seen[point.file], point))
+            first, second = seen[point.file].label, point.label
             raise CaseError(f"points {first} and {second} would share the file {point.file}: give distinct values")
         seen[point.file] = point
 
@@ -240,13 +250,28 @@ def row_from_run(run: RunFile) -> Row:
     )
 
 
-def run_point(case_toml: str, output: str) -> Row:
-    """Run one point's case (TOML) into ``output`` and return its row; never raises."""
+def stop_if_interrupted(*_: object, **__: object) -> None:
+    """A run's progress callback (once per chunk): raise KeyboardInterrupt if an interrupt came and was lost."""
+    if interrupts.requested():
+        raise KeyboardInterrupt
+
+
+def run_point(case_toml: str, output: str, force: bool = False) -> Row:
+    """Run one point's case (TOML) into ``output`` and return its row; never raises.
+
+    Unless ``force``, a run-up that would take too many steps is not started: its row is ``refused``.
+    An interrupt stops the run at its next chunk, which writes the file as ``interrupted``.
+    """
     try:
-        run_case(case_from_dict(tomllib.loads(case_toml)), output)
+        case = case_from_dict(tomllib.loads(case_toml))
+        plan = plan_run(case)
+        guards.check_run_effort(case, plan, force)
+        run_case(case, output, stop_if_interrupted, plan)
         return row_from_run(read_run(output))
     except KeyboardInterrupt:
         return interrupted_row(Path(output))
+    except TooLong as exc:
+        return Row(REFUSED, f"{exc.problem}; the study's --force starts it anyway")
     except Exception as exc:
         return Row("failed", f"{type(exc).__name__}: {exc}")
 
@@ -329,6 +354,12 @@ def study_directory(directory: str | Path) -> Iterator[Path]:
 # --- running a study ---------------------------------------------------------------------------
 
 
+def check_study(points: Iterable[Point], directory: Path, force: bool = False) -> None:
+    """Refuse the study, before any runs, if ``run`` would refuse one of its ``points`` (each named):
+    :func:`rotorsweep.simulation.guards.check_points`."""
+    guards.check_points([(p.label, p.case, Path(directory) / p.file) for p in points], Path(directory), force)
+
+
 class Schedule(Protocol):
     """A study in flight: the points it still needs, and what it makes of each finished one."""
 
@@ -357,9 +388,12 @@ class Tally:
 
 
 def run_points(
-    schedule: Schedule, directory: Path, runner: Runner, progress: ProgressCallback | None = None
+    schedule: Schedule, directory: Path, runner: Runner, progress: ProgressCallback | None = None,
+    force: bool = False,
 ) -> Tally:
     """Run the points ``schedule`` wants until it wants none, reusing the completed files in ``directory``.
+
+    ``force`` starts a point whose run-up would take too many steps (else its row is ``refused``).
 
     After the first submissions and after each finished run: ``schedule.checkpoint()`` and
     ``progress(done, expected)``.  On an interrupt the running points end and their rows are
@@ -376,7 +410,7 @@ def run_points(
                 output = directory / point.file
                 row = completed_row(output, point.case)
                 if row is None:
-                    runner.submit(tag, run_point, case_to_toml(point.case), str(output))
+                    runner.submit(tag, run_point, case_to_toml(point.case), str(output), force)
                     running.add(tag)
                 else:
                     reused += 1
@@ -398,6 +432,7 @@ def run_points(
             settle()
     except KeyboardInterrupt:
         for tag, row, error in runner.stop():
-            schedule.record(tag, row if error is None else Row("failed", error))
+            failed = "interrupted" if error == ABANDONED else "failed"
+            schedule.record(tag, row if error is None else Row(failed, error))
         raise
     return Tally(ran, reused)

@@ -29,6 +29,7 @@ from .study import (
     Point,
     Row,
     Variation,
+    check_study,
     column_name,
     is_number,
     parse_vary,
@@ -189,17 +190,22 @@ class _Points:
 
 
 def run_sweep(
-    study: Study, directory: str | Path, runner: Runner, progress: ProgressCallback | None = None
+    study: Study, directory: str | Path, runner: Runner, progress: ProgressCallback | None = None,
+    force: bool = False,
 ) -> SweepResult:
     """Run every point not already done in ``directory``, rewriting the summary as each finishes.
+
+    Every point goes through the guards of ``run`` first (:func:`~rotorsweep.studies.study.check_study`;
+    ``force`` as for ``run``): one refused point refuses the study before any runs.
 
     On an interrupt the running points end (their rows are kept), the points not run are
     marked ``interrupted`` in the summary, and KeyboardInterrupt is raised again.
     """
+    check_study(study.points, Path(directory), force)
     with study_directory(directory) as directory:
         points = _Points(study, directory)
         try:
-            tally = run_points(points, directory, runner, progress)
+            tally = run_points(points, directory, runner, progress, force)
         except KeyboardInterrupt:
             points.checkpoint(Row("interrupted", NOT_STARTED))
             raise

@@ -424,26 +424,30 @@ def sweep(
     scheduler: SchedulerOption = None,
     quiet: QuietOption = False,
     overrides: SetOption = None,
+    force: ForceOption = False,
 ) -> None:
     """Parameter study: one run file per point and summary.csv/.h5 in DIR; a rerun skips finished points."""
     from rotorsweep.files.h5io import check_output_dir
-    from rotorsweep.studies.executors import open_runner
+    from rotorsweep.studies.executors import check_runner, open_runner
     from rotorsweep.studies.sweep import build_study, describe, run_sweep
     from rotorsweep.ui.report import study_progress
 
+    check_runner(jobs, scheduler)
     study = build_study(case, vary, zipped, overrides or ())
     check_output_dir(output, [case])
     try:
         with open_runner(jobs, scheduler) as runner, study_progress("sweep", len(study.points), quiet) as progress:
-            result = run_sweep(study, output, runner, progress)
+            result = run_sweep(study, output, runner, progress, force)
     except KeyboardInterrupt:
         fail(study_interrupted_message(output / "summary.csv"), EXIT_INTERRUPTED)
     if not quiet:
         typer.echo(describe(result))
-    failed = result.count("failed")
-    if failed:
+    failed, refused = result.count("failed"), result.count("refused")
+    if failed or refused:
         summary = output / "summary.csv"
-        fail(f"{failed} of {len(result.rows)} points failed: see the message column of {summary}", EXIT_SOLVER)
+        which = " or ".join(w for n, w in ((failed, "failed"), (refused, "were refused")) if n)
+        fail(f"{failed + refused} of {len(result.rows)} points {which}: see the message column of {summary}",
+             EXIT_SOLVER)
 
 
 def study_interrupted_message(summary: Path) -> str:
@@ -476,18 +480,20 @@ def boundary(
     scheduler: SchedulerOption = None,
     quiet: QuietOption = False,
     overrides: SetOption = None,
+    force: ForceOption = False,
 ) -> None:
     """Stability boundary: per varied value, the smallest search value whose run passes critical speed K."""
     from rotorsweep.files.h5io import check_output_dir
     from rotorsweep.studies.boundary import build_boundary, describe, run_boundary
-    from rotorsweep.studies.executors import open_runner
+    from rotorsweep.studies.executors import check_runner, open_runner
     from rotorsweep.ui.report import study_progress
 
+    check_runner(jobs, scheduler)
     study = build_boundary(case, critical, vary, search, tol, overrides or ())
     check_output_dir(output, [case])
     try:
         with open_runner(jobs, scheduler) as runner, study_progress("boundary", study.expected_runs, quiet) as bar:
-            result = run_boundary(study, output, runner, bar)
+            result = run_boundary(study, output, runner, bar, force)
     except KeyboardInterrupt:
         fail("interrupted; the finished runs are kept: rerun to resume", EXIT_INTERRUPTED)
     if not quiet:
