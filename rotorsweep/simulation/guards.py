@@ -267,23 +267,27 @@ def fastest_eigenvalue(dynamics) -> float:
 
 @dataclass(frozen=True)
 class Effort:
-    """The integration effort of a run-up: spin ``revolutions``, the ``fastest`` kept eigenvalue (1/s; NaN if
-    not computed), the estimated ``steps`` and the ``integrator``."""
+    """The integration effort of a run-up: spin ``revolutions``, the ``fastest`` eigenvalue (1/s; NaN if
+    not computed) of the kept modes or of the spin and drive (``spin_bound``), the estimated ``steps`` and
+    the ``integrator``."""
 
     revolutions: float
     fastest: float
     steps: float
     integrator: str
+    spin_bound: bool = False
 
 
 def run_effort(plan) -> Effort:
-    """The effort of a planned run-up (:func:`rotorsweep.simulation.plan.plan_run`): its nominal spin and kept modes."""
+    """The effort of a planned run-up (:func:`rotorsweep.simulation.plan.plan_run`): its nominal spin, its kept
+    modes and the stiffness of its drive and load (``plan.spin_rate``)."""
     formulation = plan.formulation
     revolutions = float(np.trapezoid(np.abs(plan.nominal), plan.times) / (2 * np.pi))
     explicit = formulation.integrator in EXPLICIT
-    fastest = fastest_eigenvalue(formulation.dynamics) if explicit else math.nan
+    lateral = fastest_eigenvalue(formulation.dynamics) if explicit else math.nan
+    fastest = max(lateral, plan.spin_rate) if explicit else math.nan
     steps = step_estimate(revolutions, float(plan.times[-1]), fastest, explicit)
-    return Effort(revolutions, fastest, steps, formulation.integrator)
+    return Effort(revolutions, fastest, steps, formulation.integrator, explicit and plan.spin_rate > lateral)
 
 
 def effort_problem(case: Case, effort: Effort) -> str | None:
@@ -293,6 +297,11 @@ def effort_problem(case: Case, effort: Effort) -> str | None:
     if STEPS_PER_REVOLUTION * effort.revolutions >= effort.steps:
         cause = (f"{effort.revolutions:.2g} spin revolutions in run.duration = {case.run.duration:g} s "
                  "(set by the [drive] keys torque, acceleration, initial_speed): shorten the run or weaken the drive")
+    elif effort.spin_bound:
+        cause = (f"the drive and its load (|eigenvalue| {effort.fastest:.2g} 1/s of the spin's own equation, from a "
+                 "speed controller's bandwidth, a motor's torque slope, drive.load_viscous or drive.load_quadratic) "
+                 f"limit {effort.integrator} to steps of {EXPLICIT_STABILITY / effort.fastest:.2g} s: soften them "
+                 'or use run.method = "full"')
     else:
         cause = (f"the fastest kept mode (|eigenvalue| {effort.fastest:.2g} 1/s, from the bearing stiffness or "
                  f"damping or the shaft's stiffness) limits {effort.integrator} to steps of "

@@ -14,6 +14,7 @@ every finite-element DOF with the implicit Radau method.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -22,16 +23,22 @@ from ..analysis.dynamics import RotorDynamics, reduce, rigid_spin
 from ..analysis.modal import CriticalSpeeds, critical_speeds, modes_below
 from ..analysis.reduction import ResidualResponse, complete_basis, modal_basis
 from ..analysis.statics import linearised, static_equilibrium, static_sag
-from ..analysis.transient import RunupProblem, integrate
+from ..analysis.transient import Chunk, RunupProblem, integrate
 from ..analysis.verdict import Passage, passages_within_reach
+from ..errors import SolverError
 from ..rotor.case import Case
 from ..rotor.drive import DriveLaw, SpinLoad, drive_from_case, load_from_case
 from ..rotor.model import RotorModel, build_model
+from .guards import EXPLICIT_STABILITY
 
 CRITICAL_BASIS_RATIO = 5.0  # critical speeds of a run are found on the modes below this x the search speed
 CRITICAL_BASIS_MODES = 24  # ... and on this many modes at least
 RESIDUAL_RANGE = 1.05  # the residual table reaches this x the top nominal speed
 NOMINAL_SAMPLES = 2000  # samples of the rigid rotor's speed over the run (reach and phases)
+NOMINAL_EVALUATIONS = 20_000
+"""Right-hand sides the rigid rotor's integration may take per method (the paper cases take 10^2 to 3 10^3)."""
+SPIN_RATE_SAMPLES = 32  # states of the rigid rotor's run at which its fastest eigenvalue is taken
+DOP853_STAGES = 12  # right-hand sides per DOP853 step
 
 
 @dataclass(frozen=True)
@@ -95,6 +102,56 @@ def choose_formulation(
                        sag - dyn.lateral(rest))
 
 
+class _OverBudget(Exception):
+    """The rigid rotor's integration used up its right-hand-side evaluations."""
+
+
+class _Counted:
+    """``problem`` whose right-hand sides raise :class:`_OverBudget` after ``limit`` evaluations in all."""
+
+    def __init__(self, problem: RunupProblem, limit: int) -> None:
+        self._problem, self._left = problem, limit
+
+    def __getattr__(self, name: str):
+        return getattr(self._problem, name)
+
+    def rhs(self, motion: int, tripped: bool):
+        rates = self._problem.rhs(motion, tripped)
+
+        def counted(t: float, y: np.ndarray) -> np.ndarray:
+            self._left -= 1
+            if self._left < 0:
+                raise _OverBudget
+            return rates(t, y)
+
+        return counted
+
+
+def _rigid_run(model: RotorModel, law: DriveLaw, load: SpinLoad, trip_time: float | None, duration: float,
+               compiled: bool) -> tuple[RunupProblem, list[Chunk]]:
+    """The rigid rotor's problem and its chunks: explicit DOP853, or Radau if the drive or load makes it stiff.
+
+    Stiff is a start whose fastest eigenvalue would hold DOP853 to more than :data:`NOMINAL_EVALUATIONS`
+    right-hand sides, or a DOP853 integration that takes more; Radau may take as many, else the drive
+    and load are refused (SolverError).
+    """
+    rigid = RunupProblem(rigid_spin(model), law, load, trip_time, compiled)
+    start = rigid.initial_state()
+    explicit = duration * _fastest_at(rigid, 0.0, start, rigid.initial_motion(0.0, start)) / EXPLICIT_STABILITY
+    methods = ("DOP853", "Radau") if explicit * DOP853_STAGES <= NOMINAL_EVALUATIONS else ("Radau",)
+    for method in methods:
+        try:
+            counted = _Counted(rigid, NOMINAL_EVALUATIONS)
+            return rigid, list(integrate(counted, duration, NOMINAL_SAMPLES / duration, duration, 1e-9, 1e-9, method))
+        except _OverBudget:
+            continue
+    raise SolverError(
+        f"the rigid rotor's spin over run.duration = {duration:g} s takes more than {NOMINAL_EVALUATIONS:.0e} "
+        "evaluations even with an implicit method: the [drive] (a speed controller's bandwidth, a motor's "
+        "torque slope) or its load (drive.load_viscous, drive.load_quadratic) is too stiff; soften it"
+    )
+
+
 def nominal_speed(model: RotorModel, law: DriveLaw, load: SpinLoad, trip_time: float | None,
                   duration: float, compiled: bool = True) -> tuple[np.ndarray, np.ndarray]:
     """Times (s) and spin speeds (rad/s) of the rigid rotor (no vibration) under the same drive and load.
@@ -102,9 +159,41 @@ def nominal_speed(model: RotorModel, law: DriveLaw, load: SpinLoad, trip_time: f
     The same problem as the run-up on no lateral coordinates: stick, trip and controller included.
     ``compiled=False`` takes the numpy statement of the equations (no compiled kernel to load).
     """
-    rigid = RunupProblem(rigid_spin(model), law, load, trip_time, compiled)
-    chunks = list(integrate(rigid, duration, NOMINAL_SAMPLES / duration, duration, 1e-9, 1e-9, "DOP853"))
+    return _speeds(*_rigid_run(model, law, load, trip_time, duration, compiled))
+
+
+def _speeds(rigid: RunupProblem, chunks: list[Chunk]) -> tuple[np.ndarray, np.ndarray]:
+    """Times (s) and spin speeds (rad/s) of the rigid rotor's chunks."""
     return np.concatenate([c.t for c in chunks]), np.concatenate([c.y[rigid.speed_index] for c in chunks])
+
+
+def _fastest_at(rigid: RunupProblem, t: float, y: np.ndarray, motion: int) -> float:
+    """Largest |eigenvalue| (1/s) of the rigid rotor's Jacobian (finite differences) in the state ``y`` at ``t``."""
+    rates = rigid.rhs(int(motion), rigid.tripped(t))
+    with np.errstate(all="ignore"):
+        base, columns = rates(t, y), []
+        for i in range(y.size):
+            step = 1e-7 * max(1.0, abs(y[i]))
+            moved = y.copy()
+            moved[i] += step
+            columns.append((rates(t, moved) - base) / step)
+        jacobian = np.array(columns).T
+        if not np.all(np.isfinite(jacobian)):
+            return math.inf
+        return float(np.abs(np.linalg.eigvals(jacobian)).max())
+
+
+def spin_rate(rigid: RunupProblem, chunks: list[Chunk], samples: int = SPIN_RATE_SAMPLES) -> float:
+    """Largest |eigenvalue| (1/s) of the rigid rotor's equations (spin and drive states) along its run.
+
+    At ``samples`` states of ``chunks``: the drive's and the load's own stiffness, which limits an
+    explicit integrator of the run-up as the lateral modes do.
+    """
+    t = np.concatenate([c.t for c in chunks])
+    y = np.hstack([c.y for c in chunks])
+    motion = np.concatenate([c.motion for c in chunks])
+    picks = np.unique(np.linspace(0, t.size - 1, samples).astype(int))
+    return max(_fastest_at(rigid, float(t[k]), y[:, k], int(motion[k])) for k in picks)
 
 
 @dataclass(frozen=True)
@@ -113,7 +202,8 @@ class RunPlan:
 
     ``times`` (s) and ``nominal`` (rad/s): the rigid rotor's speed; ``criticals``: the linear model's
     critical speeds up to beyond the run's reach (about the static sag under gravity); ``passages``:
-    those the verdict judges; ``sag``: the static deflection under gravity (n_dofs,), None without.
+    those the verdict judges; ``sag``: the static deflection under gravity (n_dofs,), None without;
+    ``spin_rate`` (1/s): the fastest eigenvalue of the rigid rotor's spin and drive (:func:`spin_rate`).
     """
 
     model: RotorModel
@@ -125,6 +215,7 @@ class RunPlan:
     passages: list[Passage]
     formulation: Formulation
     sag: np.ndarray | None = None
+    spin_rate: float = 0.0
 
 
 def plan_run(case: Case) -> RunPlan:
@@ -135,7 +226,8 @@ def plan_run(case: Case) -> RunPlan:
     law = drive_from_case(case, model.spin_inertia)
     load = load_from_case(case)
     duration, trip = case.run.duration, case.drive.trip_time
-    times, nominal = nominal_speed(model, law, load, trip, duration)
+    rigid, chunks = _rigid_run(model, law, load, trip, duration, compiled=True)
+    times, nominal = _speeds(rigid, chunks)
     top, low = float(nominal.max()), float(nominal.min())
     search = 1.25 * top * (1 + case.verdict.band) + 1.0
     # on the modes below CRITICAL_BASIS_RATIO x the search speed: independent of the mesh size
@@ -145,4 +237,4 @@ def plan_run(case: Case) -> RunPlan:
     phases = (trip,) if trip is not None and trip < duration else ()
     passages = passages_within_reach(found.forward, times, nominal, phases)
     formulation = choose_formulation(case, model, (low, top), basis, sag)
-    return RunPlan(model, law, load, times, nominal, found, passages, formulation, sag)
+    return RunPlan(model, law, load, times, nominal, found, passages, formulation, sag, spin_rate(rigid, chunks))
