@@ -36,6 +36,7 @@ from rotorsweep import __version__
 from rotorsweep.errors import CaseError, OutputError, OutputWriteError, SolverError
 from rotorsweep.rotor.case import Case, case_to_toml, load_case
 from rotorsweep.studies.executors import quiet_warnings
+from rotorsweep.ui.text import printable
 
 EXIT_OK = 0
 EXIT_INVALID = 2
@@ -129,8 +130,10 @@ def error_object(message: str, code: int, details: dict | None = None) -> dict:
 
 
 def report(message: str, code: int, details: dict | None = None) -> None:
-    """Print ``error: message`` in red on stderr, and its JSON object on stdout under ``--json``."""
-    Console(stderr=True).print(f"error: {shorten(message)}", style="red", markup=False, highlight=False, soft_wrap=True)
+    """Print ``error: message`` in red on stderr (control characters escaped), and its JSON object on stdout
+    under ``--json``."""
+    Console(stderr=True).print(f"error: {shorten(printable(message))}", style="red", markup=False, highlight=False,
+                               soft_wrap=True)
     if _json_errors.get():
         typer.echo(json.dumps(error_object(message, code, details)))
 
@@ -302,7 +305,7 @@ def run(
         console.print(outcome_line(summary.outcome, summary.verdict.final_speed if summary.verdict else None))
         if summary.verdict is not None and (line := balance_line(summary.verdict)) is not None:
             console.print(line)
-        console.print(f"wrote {output} ({summary.wall_time:.1f} s)")
+        console.print(f"wrote {printable(output)} ({summary.wall_time:.1f} s)", markup=False, highlight=False)
     if failed:
         fail(summary.message, EXIT_SOLVER, summary.as_json())
 
@@ -358,7 +361,7 @@ def waterfall(
 
     check_output_file(output, [result])
     waterfall_file(result, output, node=node, dof=dof, bands=bands)
-    typer.echo(f"wrote {output}")
+    typer.echo(f"wrote {printable(output)}")
 
 
 @command()
@@ -386,7 +389,7 @@ def plot(
     span = parse_window(window) if window is not None else None
     figure = plot_files(files, kind, node=node, dof=dof, rpm=rpm, envelope=envelope, window=span)
     save(figure, output)
-    typer.echo(f"wrote {output}")
+    typer.echo(f"wrote {printable(output)}")
 
 
 JobsOption = Annotated[
@@ -441,7 +444,7 @@ def sweep(
     except KeyboardInterrupt:
         fail(study_interrupted_message(output / "summary.csv"), EXIT_INTERRUPTED)
     if not quiet:
-        typer.echo(describe(result))
+        typer.echo(printable(describe(result)))
     failed, refused = result.count("failed"), result.count("refused")
     if failed or refused:
         summary = output / "summary.csv"
@@ -498,7 +501,7 @@ def boundary(
         fail("interrupted; the finished runs are kept: rerun to resume", EXIT_INTERRUPTED)
     if not quiet:
         for line in describe(result):
-            typer.echo(line)
+            typer.echo(printable(line))
     failed = sum(bool(s.error) for s in result.searches)
     if failed:
         table = output / "boundary.csv"
@@ -526,4 +529,4 @@ def response(
         typer.echo(json.dumps(summary(result)))
     elif not quiet:
         Console().print(response_table(result))
-        typer.echo(f"wrote {output}")
+        typer.echo(f"wrote {printable(output)}")

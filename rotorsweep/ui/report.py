@@ -22,6 +22,7 @@ from ..analysis.verdict import Verdict
 from ..files.readers import case_title, shorten
 from ..files.results import RunFile
 from ..progress import ProgressCallback
+from .text import printable
 
 if TYPE_CHECKING:  # the analyses' results: their modules load with the commands that make them
     from ..analysis.modal import ModalAnalysis
@@ -126,7 +127,7 @@ def verdict_table(verdict: Verdict, title: str = "", all_columns: bool = False) 
     Narrow enough for an 80-column terminal; the ``title`` (user text) is shown as written, shortened.
     """
     columns = [c for c in VERDICT_COLUMNS if all_columns or not c.detail]
-    heading = Text(shorten(title)) if title else None
+    heading = Text(printable(shorten(title))) if title else None
     table = Table(title=heading, box=box.SIMPLE_HEAD, collapse_padding=True, pad_edge=False)
     for column in columns:
         table.add_column(f"{column.name}\n({column.unit})" if column.unit else column.name, justify="right")
@@ -159,8 +160,9 @@ def balance_line(verdict: Verdict) -> Text | None:
 
 
 def show_run(run: RunFile, console: Console, all_columns: bool = False) -> None:
-    """Print what ``rotorsweep show`` reports about a result file (file text shown as written, not as markup)."""
-    console.print(Text.assemble((str(run.path), "bold"), "  ", case_title(run.case)))
+    """Print what ``rotorsweep show`` reports about a result file (file text as text, not markup, its control
+    characters escaped)."""
+    console.print(Text.assemble((printable(run.path), "bold"), "  ", printable(case_title(run.case))))
     console.print(
         Text(
             f"rotorsweep {run.version}; {run.samples} samples over {run.duration:.3f} s; "
@@ -177,7 +179,7 @@ def show_run(run: RunFile, console: Console, all_columns: bool = False) -> None:
     if run.verdict is not None and (line := balance_line(run.verdict)) is not None:
         console.print(line)
     if run.message:
-        console.print(Text(f"message: {shorten(run.message, MESSAGE_LIMIT)}"))
+        console.print(Text(f"message: {printable(shorten(run.message, MESSAGE_LIMIT))}"))
 
 
 def _fmt(value: float, spec: str) -> str:
