@@ -53,6 +53,13 @@ EXPLICIT_STABILITY = 4.0
 EXPLICIT = ("DOP853", "RK45")
 MAX_STEPS = 1e7
 """Integration steps a run may take (about half an hour of the paper rotor's steps; docs/performance.md)."""
+RESPONSE_BYTES_PER_ENTRY = 40
+"""Bytes per entry of the n_dofs x n_dofs complex system at each speed of ``response`` (34 measured at 44 DOFs)."""
+RESPONSE_REFINED_SPEEDS = 1000  # speeds that the response grid adds around the critical speeds, at most
+RESPONSE_SECONDS_PER_SOLVE = 1.1e-8
+"""Seconds of ``response`` per speed and cubed DOF count (its batched solves; 19 s for 20000 speeds at 44 DOFs)."""
+MAX_RESPONSE_SECONDS = 600.0  # estimated seconds a steady response may take
+MAX_ELEMENTS = 10**6  # finite elements of a shaft: far beyond any RAM at 4 DOFs per node and dense matrices
 UNBALANCE_FRACTION = 0.1
 """Largest total unbalance mass, as a fraction of the rotor's (shaft and disks); the paper's is 0.05 to 0.3 %."""
 
@@ -115,6 +122,20 @@ def modes_needs(case: Case, nodes: int) -> list[Need]:
     ]
 
 
+def response_needs(case: Case, nodes: int) -> list[Need]:
+    """RAM and disk that ``rotorsweep response`` takes for ``case`` on a mesh of ``nodes`` nodes."""
+    settings, dofs = case.response, 4 * nodes
+    given = len(settings.speeds) if settings.speeds is not None else settings.points
+    speeds = given + RESPONSE_REFINED_SPEEDS
+    key = "response.speeds" if settings.speeds is not None else "response.points"
+    elements = f"shaft.elements = {case.shaft.total_elements} ({dofs} DOFs)"
+    return [
+        Need("RAM", RUN_DENSE_MATRICES * dofs**2 * DOUBLE, elements),
+        Need("RAM", RESPONSE_BYTES_PER_ENTRY * speeds * dofs**2, f"{key} ({given} speeds) with {elements}"),
+        Need("disk", speeds * (4 * dofs + 8) * DOUBLE, f"{key} ({given} speeds) with {elements}"),
+    ]
+
+
 def excess(needs: list[Need], free: dict[str, float], where: dict[str, str]) -> str | None:
     """Why ``needs`` do not fit in the ``free`` bytes of each resource (``where`` names it), or None."""
     for name in ("RAM", "disk"):
@@ -134,6 +155,7 @@ PLAUSIBLE = {
     "radius": (1e-6, 10.0, "m", "1 um to 10 m"),
     "stiffness": (-1e16, 1e16, "N/m", "rigid supports are 1e9 to 1e11 N/m"),
     "damping": (-1e16, 1e16, "N s/m", "oil-film bearings are 1e3 to 1e6 N s/m"),
+    "speed": (0.0, 1e7, "rad/s", "about 10^8 rpm, far above any rotor's burst speed"),
 }
 """Physical plausibility bounds (low, high, unit, an example); far outside them the eigen-solvers overflow or lose every
 digit, or the integration never ends."""
@@ -149,6 +171,10 @@ def _quantities(case: Case) -> list[tuple[str, str, float]]:
         sections = [("shaft.", case.shaft)]
     for prefix, section in sections:
         items += [(prefix + "length", "length", section.length), (prefix + "radius", "radius", section.radius)]
+    items.append(("modes.max_speed", "speed", case.modes.max_speed))
+    if case.response.max_speed is not None:
+        items.append(("response.max_speed", "speed", case.response.max_speed))
+    items += [(f"response.speeds.{i}", "speed", v) for i, v in enumerate(case.response.speeds or ())]
     for i, bearing in enumerate(case.bearing):
         for key in BEARING_COEFFICIENTS:
             name, value = ("stiffness" if key[0] == "k" else "damping"), getattr(bearing, key)
@@ -160,7 +186,11 @@ def _quantities(case: Case) -> list[tuple[str, str, float]]:
 
 
 def implausible(case: Case) -> str | None:
-    """The first quantity outside its :data:`PLAUSIBLE` range, as a message naming the key, or None."""
+    """The first quantity outside its :data:`PLAUSIBLE` range, or too many elements, naming the key; or None."""
+    elements = case.shaft.total_elements
+    if elements > MAX_ELEMENTS:
+        return (f"shaft.elements = {elements} in all is too many: at most {MAX_ELEMENTS:.0e} elements "
+                "(the paper's rotor needs 10)")
     for key, name, value in _quantities(case):
         low, high, unit, why = PLAUSIBLE[name]
         if not low <= value <= high:
@@ -372,3 +402,22 @@ def check_modes(case: Case, output: Path, force: bool = False) -> None:
         raise CaseError(problem)
     if not force:
         _check_size(modes_needs(case, _nodes(case)), output)
+
+
+def check_response(case: Case, output: Path, force: bool = False) -> None:
+    """Refuse implausible material, shaft, bearings or speeds (CaseError); unless ``force``, a steady response
+    that does not fit in RAM or on disk (TooLarge, a CaseError) or would take too long (TooLong)."""
+    problem = implausible(case)
+    if problem:
+        raise CaseError(problem)
+    if force:
+        return
+    nodes = _nodes(case)
+    _check_size(response_needs(case, nodes), output)
+    settings = case.response
+    given = len(settings.speeds) if settings.speeds is not None else settings.points
+    seconds = RESPONSE_SECONDS_PER_SOLVE * (given + RESPONSE_REFINED_SPEEDS) * (4 * nodes) ** 3
+    if seconds > MAX_RESPONSE_SECONDS:
+        key = "response.speeds" if settings.speeds is not None else "response.points"
+        raise TooLong(f"response: about {seconds:.2g} s for {key} ({given} speeds) with shaft.elements = "
+                      f"{case.shaft.total_elements}, more than {MAX_RESPONSE_SECONDS:g} s; use fewer speeds")

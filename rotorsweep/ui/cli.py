@@ -195,6 +195,8 @@ def command(name: str | None = None, **options: object) -> Callable[[F], F]:
                 fail(str(exc), EXIT_OUTPUT)  # writing a CSV or a figure failed
             except KeyboardInterrupt:
                 fail("interrupted", EXIT_INTERRUPTED)
+            except MemoryError:  # the RAM guard's estimate was skipped (--force) or short
+                fail("out of memory: this case needs more RAM than the machine gives; no file written", EXIT_SOLVER)
             except Exception as exc:  # a bug: the traceback follows on stderr, exit 1
                 if _json_errors.get():
                     typer.echo(json.dumps(error_object(f"internal error: {type(exc).__name__}: {exc}", 1)))
@@ -515,15 +517,21 @@ def response(
     as_json: Annotated[bool, typer.Option("--json", help="Print only the JSON summary (SI) on stdout.")] = False,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No table.")] = False,
     overrides: SetOption = None,
+    force: ForceOption = False,
 ) -> None:
     """Steady 1X unbalance response, API 684 figures, resistive torque and run-up prediction per critical speed."""
     from rotorsweep.files.h5io import check_output_file
+    from rotorsweep.simulation import guards
     from rotorsweep.simulation.response_io import compute_response, summary, write_response
     from rotorsweep.ui.report import response_table
 
     loaded = load(case, overrides)
     check_output_file(output, [case])
-    result = compute_response(loaded)
+    guards.check_response(loaded, output, force)
+    try:
+        result = compute_response(loaded)
+    except ValueError as exc:  # no steady whirl, or a grid numpy cannot hold
+        raise SolverError(f"response: {exc}") from None
     write_response(output, loaded, result)
     if as_json:
         typer.echo(json.dumps(summary(result)))
