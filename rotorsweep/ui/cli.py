@@ -239,6 +239,7 @@ def modes(
             "--json", help="Print only a JSON summary (rad/s) on stdout, not the table; on error {error, exit_code}."
         ),
     ] = False,
+    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No table.")] = False,
     overrides: SetOption = None,
     force: ForceOption = False,
 ) -> None:
@@ -263,7 +264,7 @@ def modes(
     write_modes(output, loaded, result)
     if as_json:
         typer.echo(json.dumps(summary(result)))
-    else:
+    elif not quiet:
         Console().print(modes_table(result))
 
 

@@ -190,19 +190,20 @@ def modes_table(result: ModalAnalysis) -> Table:
     """Critical speeds with their whirl, the branch's frequency at rest, damping ratio and log decrement."""
     s = result.critical_speeds
     top = result.campbell.speed.max()
-    table = Table(title=f"Critical speeds (1X crossings) up to {top:.6g} rad/s")
-    headers = ("#", "whirl", "speed (rad/s)", "speed (rpm)", "at rest (rad/s)", "damping ratio (1)", "log dec (1)")
+    table = Table(title=f"Critical speeds (1X crossings) up to {top:.6g} rad/s", box=box.SIMPLE_HEAD,
+                  collapse_padding=True, pad_edge=False)
+    headers = ("#", "whirl", "speed\n(rad/s)", "speed\n(rpm)", "at rest\n(rad/s)", "damping\n(1)", "log dec\n(1)")
     for header in headers:
         table.add_column(header, justify="left" if header == "whirl" else "right")
-    table.caption = "at rest: damped natural frequency of the same branch at zero speed"
+    table.caption = "at rest: damped natural frequency of the branch at zero speed; damping: its ratio"
     if not s.speed.size:
         table.caption = f"no branch crosses omega = Omega below {top:.6g} rad/s"
     names = {1: "forward", -1: "backward", 0: "planar"}
     rows = zip(s.speed, s.whirl, s.rest_frequency, s.damping_ratio, s.log_decrement, strict=True)
     for i, (speed, whirl, rest, zeta, delta) in enumerate(rows, start=1):
         table.add_row(
-            str(i), names[int(whirl)], f"{speed:.2f}", f"{speed * RPM_PER_RAD_S:.0f}", f"{rest:.2f}", f"{zeta:.4g}",
-            f"{delta:.4g}",
+            str(i), names[int(whirl)], f"{speed:.2f}", f"{speed * RPM_PER_RAD_S:.0f}", f"{rest:.2f}", f"{zeta:.3g}",
+            f"{delta:.3g}",
         )
     return table
 
