@@ -22,11 +22,15 @@ from pathlib import Path
 
 import numpy as np
 
+from ..analysis.modal import critical_speeds
+from ..analysis.reduction import modal_basis
+from ..analysis.statics import about_equilibrium
 from ..errors import InputError
 from ..files.h5io import atomic_h5, dataset, string_attr
 from ..progress import ProgressCallback
 from ..rotor.case import Case, case_to_toml, key_unit, value_text
 from ..rotor.model import build_model
+from ..simulation.plan import CRITICAL_BASIS_MODES, CRITICAL_BASIS_RATIO
 from ..simulation.response_io import compute_response
 from .executors import Runner
 from .study import (
@@ -259,11 +263,25 @@ def build_boundary(
     if bad is not None:
         given = f"{variation.key}={value_text(bad, compact=True)}"
         raise InputError("vary", given, "a boundary needs numbers to fit against")
+    existing = forward_criticals(base)
+    if critical > existing:
+        raise InputError("critical", critical, f"the rotor has {existing} forward critical speeds up to "
+                         f"modes.max_speed = {base.modes.max_speed:g} rad/s; give 1 to {existing}, or raise "
+                         "modes.max_speed")
     quasi_static = tuple(quasi_static_threshold(lo.case, critical, key) for lo, _ in ends)
     return BoundaryStudy(
         base, data, critical, variation.key, variation.texts, tuple(map(float, values)), key, low, high, tol,
         quasi_static,
     )
+
+
+def forward_criticals(case: Case) -> int:
+    """How many forward critical speeds the case's linear rotor has up to ``modes.max_speed`` (rad/s)."""
+    model = about_equilibrium(build_model(case))
+    top = case.modes.max_speed
+    found = critical_speeds(model, max_speed=top, basis=modal_basis(model, CRITICAL_BASIS_RATIO * top,
+                                                                    min_modes=CRITICAL_BASIS_MODES))
+    return int(np.count_nonzero(found.whirl > 0))
 
 
 def quasi_static_threshold(case: Case, critical: int, search_key: str) -> float:

@@ -552,9 +552,18 @@ def plot_polar(response: ResponseFile, node: int | None = None, title: str = "",
 
 
 def save(fig, output: str | Path) -> None:
-    """Write ``fig`` to ``output``; the format (png, pdf, svg) follows the suffix."""
+    """Write ``fig`` to ``output`` atomically (aside, then renamed); the format (png, pdf, svg) follows the suffix.
+
+    A failed write (disk full, a file-size limit) leaves no partial figure and any earlier one unchanged.
+    """
     output = Path(output)
     if output.suffix.lower() not in FORMATS:
         raise InputError("output", output, f"the file name must end in {', '.join(FORMATS)}")
     output.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(output, dpi=DPI)
+    part = output.with_name(output.name + ".part")
+    try:
+        fig.savefig(part, dpi=DPI, format=output.suffix.lower().lstrip("."))
+    except BaseException:
+        part.unlink(missing_ok=True)
+        raise
+    os.replace(part, output)
