@@ -107,12 +107,19 @@ def test_an_interrupt_to_the_sweep_alone_reaches_its_running_points(tmp_path):
     study = subprocess.Popen(command("sweep", PAPER, "--set", "run.output_rate=200", "--vary",
                                      "run.duration=0.3,600", "-j", "2", "-o", out),
                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
-    wait_for((out / "run.duration=600.0.h5.part").exists, "the long point to start writing")
-    os.kill(study.pid, signal.SIGTERM)
-    _, stderr = study.communicate(timeout=TIMEOUT)
+    try:
+        part = out / "run.duration=600.h5.part"
+        wait_for(part.exists, "the long point to start writing")
+        first = part.stat().st_size
+        wait_for(lambda: part.stat().st_size > first, "the long point's first chunk")
+        os.kill(study.pid, signal.SIGTERM)
+        _, stderr = study.communicate(timeout=TIMEOUT)
+    finally:
+        if study.poll() is None:
+            os.killpg(study.pid, signal.SIGKILL)
     assert study.returncode == cli.EXIT_INTERRUPTED, stderr
     rows = read_csv(out / "summary.csv")
-    assert rows[1]["outcome"] == "interrupted" and rows[1]["file"] == "run.duration=600.h5"
+    assert rows[1]["outcome"] == "interrupted" and rows[1]["file"] == "run.duration=600.h5", rows[1]["message"]
     with h5py.File(out / rows[1]["file"], "r") as f:
         assert f.attrs["outcome"] == "interrupted"
     assert not list(out.glob("*.part"))
