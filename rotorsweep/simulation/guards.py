@@ -198,6 +198,27 @@ def implausible(case: Case) -> str | None:
     return None
 
 
+def gravity_problem(case: Case) -> str | None:
+    """Why the rotor cannot rest under ``model.gravity``, naming the keys, or None.
+
+    Its static sag needs at least two bearings with stiffness along every direction gravity acts
+    in: on one the rotor would turn about it, on none fall freely.
+    """
+    gravity = case.model.gravity
+    if gravity is None:
+        return None
+    for axis, key in ((0, "kxx"), (1, "kyy")):
+        if gravity[axis] == 0.0:
+            continue
+        held = [i for i, b in enumerate(case.bearing) if np.any(np.asarray(getattr(b, key)) != 0.0)]
+        if len(held) < 2:
+            keys = ", ".join(f"bearing.{i}.{key}" for i in range(len(case.bearing)))
+            return (f"model.gravity = [{gravity[0]:g}, {gravity[1]:g}] m/s^2 needs two bearings with stiffness "
+                    f"along it to hold the rotor at rest, but {len(held)} of {keys} is not zero; "
+                    "a rotor free to fall or turn under gravity is not supported")
+    return None
+
+
 def rotor_mass(case: Case) -> float:
     """Mass (kg) of the shaft sections and the disks."""
     shaft = sum(case.material.density * math.pi * (s.radius**2 - s.inner_radius**2) * s.length
@@ -351,7 +372,7 @@ def _nodes(case: Case) -> int:
 def check_run(case: Case, output: Path, force: bool = False) -> None:
     """Refuse an implausible unbalance (CaseError); unless ``force``, a run that does not fit in RAM or on
     disk (TooLarge, a CaseError)."""
-    problem = implausible(case) or unbalance_problem(case)
+    problem = implausible(case) or unbalance_problem(case) or gravity_problem(case)
     if problem:
         raise CaseError(problem)
     if not force:
@@ -366,7 +387,7 @@ def check_points(points: Sequence[tuple[str, Case, Path]], directory: Path, forc
     disk together (TooLarge).  Each message names the point by its ``label``.
     """
     for label, case, _ in points:
-        problem = implausible(case) or unbalance_problem(case)
+        problem = implausible(case) or unbalance_problem(case) or gravity_problem(case)
         if problem:
             raise CaseError(f"point {label}: {problem}")
     if force:
@@ -397,7 +418,7 @@ def check_run_effort(case: Case, plan, force: bool = False) -> None:
 def check_modes(case: Case, output: Path, force: bool = False) -> None:
     """Refuse implausible material, shaft or bearings (CaseError); unless ``force``, a modal analysis that
     does not fit in RAM or on disk (TooLarge, a CaseError)."""
-    problem = implausible(case)
+    problem = implausible(case) or gravity_problem(case)
     if problem:
         raise CaseError(problem)
     if not force:
@@ -407,7 +428,7 @@ def check_modes(case: Case, output: Path, force: bool = False) -> None:
 def check_response(case: Case, output: Path, force: bool = False) -> None:
     """Refuse implausible material, shaft, bearings or speeds (CaseError); unless ``force``, a steady response
     that does not fit in RAM or on disk (TooLarge, a CaseError) or would take too long (TooLong)."""
-    problem = implausible(case)
+    problem = implausible(case) or gravity_problem(case)
     if problem:
         raise CaseError(problem)
     if force:

@@ -331,3 +331,13 @@ def test_a_failed_figure_write_leaves_no_partial_file(run_file, tmp_path, monkey
     with pytest.raises(OSError):
         plots.save(Failing(), figure)
     assert not list(tmp_path.glob("f.svg*"))
+
+
+# --- 8. tracebacks that remained ------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("command_name", ["run", "modes", "response"])
+def test_gravity_on_a_rotor_held_by_one_bearing_is_one_line(command_name, tmp_path):
+    free = ("--set", "model.gravity=[0.0,-9.81]", "--set", "bearing.1.kxx=0", "--set", "bearing.1.kyy=0")
+    result = invoke(command_name, PAPER, *free, "-o", tmp_path / "g.h5")
+    one_error_line(result, cli.EXIT_INVALID, "model.gravity", "bearing.1.kyy", "not supported")
