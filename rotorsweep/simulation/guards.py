@@ -27,12 +27,16 @@ from pathlib import Path
 
 import numpy as np
 
+from ..analysis.reduction import TABLE_POINTS
 from ..errors import CaseError, TooLarge, TooLong
 from ..rotor.case import BEARING_COEFFICIENTS, Case
 
 DOUBLE = 8  # bytes
 RUN_DENSE_MATRICES = 16
 """n_dofs x n_dofs float arrays alive while a run builds and reduces its model (15 measured at 200-400 elements)."""
+TABLE_BYTES_PER_ENTRY = 40
+"""Bytes per entry of the n_dofs x n_dofs dynamic stiffness at each speed of the modal basis' residual table and
+completeness check (``analysis.reduction``; 34 measured at 204 and 404 DOFs)."""
 FULL_STATE_MATRICES = 8
 """(2 n_dofs)^2 float arrays of a ``run.method = "full"`` run: Radau's Jacobian and its complex LU."""
 CHUNK_DOUBLES_PER_DOF = 10
@@ -104,6 +108,9 @@ def run_needs(case: Case, nodes: int) -> list[Need]:
         Need("disk", stored * (SCALAR_SERIES + dofs + 2 * len(case.bearing)) * DOUBLE,
              f"{rate} ({samples:.3g} samples of {nodes} nodes)"),
     ]
+    if run.method != "full":
+        needs.append(Need("RAM", TABLE_BYTES_PER_ENTRY * TABLE_POINTS * dofs**2,
+                          f"{elements}: the modal basis' residual table at {TABLE_POINTS} speeds"))
     if run.method == "full":
         full = FULL_STATE_MATRICES * (2 * dofs) ** 2 * DOUBLE
         needs.append(Need("RAM", full, f'{elements} with run.method = "full"'))

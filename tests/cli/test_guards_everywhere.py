@@ -341,3 +341,17 @@ def test_gravity_on_a_rotor_held_by_one_bearing_is_one_line(command_name, tmp_pa
     free = ("--set", "model.gravity=[0.0,-9.81]", "--set", "bearing.1.kxx=0", "--set", "bearing.1.kyy=0")
     result = invoke(command_name, PAPER, *free, "-o", tmp_path / "g.h5")
     one_error_line(result, cli.EXIT_INVALID, "model.gravity", "bearing.1.kyy", "not supported")
+
+
+# --- 5. the RAM guard counts every stage ----------------------------------------------------------
+
+
+def test_the_ram_guard_counts_the_residual_table(tmp_path, monkeypatch):
+    """400 elements once passed a 1.2 GB guard and then failed allocating 3.85 GiB in the basis' residual table."""
+    from rotorsweep.rotor.case import load_case
+
+    monkeypatch.setattr(guards, "free_memory", lambda: 1.2e9)
+    case = load_case(PAPER, ["shaft.elements=400", "bearing.1.node=401"])
+    with pytest.raises(guards.TooLarge, match="residual table"):
+        guards.check_run(case, tmp_path / "r.h5")
+    guards.check_run(case, tmp_path / "r.h5", force=True)
