@@ -129,8 +129,6 @@ def _check_replaceable(path: Path, option: str) -> None:
                           "give the name of a new or a regular file")
     if path.is_file() and _unreplaceable(path):
         raise OutputError(f"{option} {path}: is immutable or append-only (chattr); it cannot be replaced")
-    if path.suffix.lower() == ".toml":
-        raise OutputError(f"{option} {path}: a .toml name is a case file's; give the output another name")
 
 
 def check_output_file(path: str | Path, inputs: Sequence[str | Path] = (), option: str = "-o") -> None:
@@ -144,6 +142,8 @@ def check_output_file(path: str | Path, inputs: Sequence[str | Path] = (), optio
     _check_names(path, option)
     _check_replaceable(path, option)
     _check_not_input(path, inputs, option)
+    if path.suffix.lower() == ".toml":
+        raise OutputError(f"{option} {path}: a .toml name is a case file's; give the output another name")
     _make_directory(path.parent, path, option)
     with exclusive(file_lock(path), path):
         pass
