@@ -50,9 +50,11 @@ def test_an_oversized_run_names_the_key_and_the_estimate(overrides, fragments):
     assert str(TooLarge(message)) == f"{message}; pass force to start anyway"
 
 
-def test_3000_elements_do_not_fit_4_gb_but_fit_64():
-    assert "shaft.elements = 3000 (12004 DOFs)" in run_excess("shaft.elements=3000", ram=4 * GB)
-    assert run_excess("shaft.elements=3000", ram=64 * GB) is None
+def test_3000_elements_do_not_fit_64_gb_but_fit_2_tb():
+    """The modal basis' residual table (201 speeds of the dense dynamic stiffness, 1.2 TB here) is counted."""
+    message = run_excess("shaft.elements=3000", ram=64 * GB)
+    assert "shaft.elements = 3000 (12004 DOFs)" in message and "residual table" in message
+    assert run_excess("shaft.elements=3000", ram=2000 * GB) is None
 
 
 def test_a_result_file_larger_than_the_free_disk_is_refused():
