@@ -4,14 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 
-
-def printable(text: str) -> str:
-    r"""``text`` with every character that is not printable written as its escape: safe on any terminal.
-
-    >>> printable("x\x1b]0;title\x07y\nz")
-    'x\\x1b]0;title\\x07y\\nz'
-    """
-    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
+from .text import printable
 
 
 class RotorsweepError(Exception):

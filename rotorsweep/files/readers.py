@@ -171,7 +171,7 @@ class SpinHistory:
     time: np.ndarray  # (time,) s
     angle: np.ndarray  # (time,) rad
     speed: np.ndarray  # (time,) rad/s
-    criticals: np.ndarray  # forward critical speeds, rad/s: those judged, else all within the Campbell diagram
+    criticals: np.ndarray  # critical speeds, rad/s: those the verdict judged, else all the run file lists
     captured_index: int  # the critical that captured the run, 0 if none
     captured_speed: float  # rad/s, NaN if not captured
 
@@ -183,7 +183,8 @@ def read_spin(path: str | Path) -> SpinHistory:
         require_samples(f, path)
         time, angle, speed = (as_array(f[name]) for name in ("time", "spin/angle", "spin/speed"))
         judged = as_array(f["verdict/critical_speed"]) if "verdict" in f else np.empty(0)
-        criticals = judged if judged.size else as_array(f["critical_speeds/forward"])
+        listed = "judged" if "critical_speeds/judged" in f else "forward"  # files before the judged list: forward
+        criticals = judged if judged.size else as_array(f[f"critical_speeds/{listed}"])
         captured = int(f["verdict"].attrs["captured_index"]) if "verdict" in f else 0
         at = float(f["verdict"].attrs["captured_speed"]) if captured else np.nan
     return SpinHistory(case, str(path), time, angle, speed, criticals, captured, at)

@@ -1,4 +1,4 @@
-"""Guards that ``run`` and ``modes`` apply before they start.
+"""Guards that ``run``, ``modes``, ``response`` and the studies apply before they start.
 
 * Plausibility: material, shaft and bearing values within physical bounds, an unbalance that is a
   small part of the rotor; else a :class:`CaseError` (exit 2) naming the key.
@@ -21,17 +21,22 @@ import math
 import os
 import resource
 import shutil
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from ..analysis.reduction import TABLE_POINTS
 from ..errors import CaseError, TooLarge, TooLong
 from ..rotor.case import BEARING_COEFFICIENTS, Case
 
 DOUBLE = 8  # bytes
 RUN_DENSE_MATRICES = 16
 """n_dofs x n_dofs float arrays alive while a run builds and reduces its model (15 measured at 200-400 elements)."""
+TABLE_BYTES_PER_ENTRY = 40
+"""Bytes per entry of the n_dofs x n_dofs dynamic stiffness at each speed of the modal basis' residual table and
+completeness check (``analysis.reduction``; 34 measured at 204 and 404 DOFs)."""
 FULL_STATE_MATRICES = 8
 """(2 n_dofs)^2 float arrays of a ``run.method = "full"`` run: Radau's Jacobian and its complex LU."""
 CHUNK_DOUBLES_PER_DOF = 10
@@ -52,6 +57,13 @@ EXPLICIT_STABILITY = 4.0
 EXPLICIT = ("DOP853", "RK45")
 MAX_STEPS = 1e7
 """Integration steps a run may take (about half an hour of the paper rotor's steps; docs/performance.md)."""
+RESPONSE_BYTES_PER_ENTRY = 40
+"""Bytes per entry of the n_dofs x n_dofs complex system at each speed of ``response`` (34 measured at 44 DOFs)."""
+RESPONSE_REFINED_SPEEDS = 1000  # speeds that the response grid adds around the critical speeds, at most
+RESPONSE_SECONDS_PER_SOLVE = 1.1e-8
+"""Seconds of ``response`` per speed and cubed DOF count (its batched solves; 19 s for 20000 speeds at 44 DOFs)."""
+MAX_RESPONSE_SECONDS = 600.0  # estimated seconds a steady response may take
+MAX_ELEMENTS = 10**6  # finite elements of a shaft: far beyond any RAM at 4 DOFs per node and dense matrices
 UNBALANCE_FRACTION = 0.1
 """Largest total unbalance mass, as a fraction of the rotor's (shaft and disks); the paper's is 0.05 to 0.3 %."""
 
@@ -96,6 +108,9 @@ def run_needs(case: Case, nodes: int) -> list[Need]:
         Need("disk", stored * (SCALAR_SERIES + dofs + 2 * len(case.bearing)) * DOUBLE,
              f"{rate} ({samples:.3g} samples of {nodes} nodes)"),
     ]
+    if run.method != "full":
+        needs.append(Need("RAM", TABLE_BYTES_PER_ENTRY * TABLE_POINTS * dofs**2,
+                          f"{elements}: the modal basis' residual table at {TABLE_POINTS} speeds"))
     if run.method == "full":
         full = FULL_STATE_MATRICES * (2 * dofs) ** 2 * DOUBLE
         needs.append(Need("RAM", full, f'{elements} with run.method = "full"'))
@@ -111,6 +126,20 @@ def modes_needs(case: Case, nodes: int) -> list[Need]:
         Need("RAM", MODES_BYTES_PER_ENTRY * speeds * (2 * dofs) ** 2,
              f"modes.speeds = {speeds} with {elements}"),
         Need("disk", speeds * count * (2 * dofs + 4) * DOUBLE, f"modes.speeds = {speeds} x modes.count = {count}"),
+    ]
+
+
+def response_needs(case: Case, nodes: int) -> list[Need]:
+    """RAM and disk that ``rotorsweep response`` takes for ``case`` on a mesh of ``nodes`` nodes."""
+    settings, dofs = case.response, 4 * nodes
+    given = len(settings.speeds) if settings.speeds is not None else settings.points
+    speeds = given + RESPONSE_REFINED_SPEEDS
+    key = "response.speeds" if settings.speeds is not None else "response.points"
+    elements = f"shaft.elements = {case.shaft.total_elements} ({dofs} DOFs)"
+    return [
+        Need("RAM", RUN_DENSE_MATRICES * dofs**2 * DOUBLE, elements),
+        Need("RAM", RESPONSE_BYTES_PER_ENTRY * speeds * dofs**2, f"{key} ({given} speeds) with {elements}"),
+        Need("disk", speeds * (4 * dofs + 8) * DOUBLE, f"{key} ({given} speeds) with {elements}"),
     ]
 
 
@@ -133,6 +162,7 @@ PLAUSIBLE = {
     "radius": (1e-6, 10.0, "m", "1 um to 10 m"),
     "stiffness": (-1e16, 1e16, "N/m", "rigid supports are 1e9 to 1e11 N/m"),
     "damping": (-1e16, 1e16, "N s/m", "oil-film bearings are 1e3 to 1e6 N s/m"),
+    "speed": (0.0, 1e7, "rad/s", "about 10^8 rpm, far above any rotor's burst speed"),
 }
 """Physical plausibility bounds (low, high, unit, an example); far outside them the eigen-solvers overflow or lose every
 digit, or the integration never ends."""
@@ -148,6 +178,10 @@ def _quantities(case: Case) -> list[tuple[str, str, float]]:
         sections = [("shaft.", case.shaft)]
     for prefix, section in sections:
         items += [(prefix + "length", "length", section.length), (prefix + "radius", "radius", section.radius)]
+    items.append(("modes.max_speed", "speed", case.modes.max_speed))
+    if case.response.max_speed is not None:
+        items.append(("response.max_speed", "speed", case.response.max_speed))
+    items += [(f"response.speeds.{i}", "speed", v) for i, v in enumerate(case.response.speeds or ())]
     for i, bearing in enumerate(case.bearing):
         for key in BEARING_COEFFICIENTS:
             name, value = ("stiffness" if key[0] == "k" else "damping"), getattr(bearing, key)
@@ -159,11 +193,36 @@ def _quantities(case: Case) -> list[tuple[str, str, float]]:
 
 
 def implausible(case: Case) -> str | None:
-    """The first quantity outside its :data:`PLAUSIBLE` range, as a message naming the key, or None."""
+    """The first quantity outside its :data:`PLAUSIBLE` range, or too many elements, naming the key; or None."""
+    elements = case.shaft.total_elements
+    if elements > MAX_ELEMENTS:
+        return (f"shaft.elements = {elements} in all is too many: at most {MAX_ELEMENTS:.0e} elements "
+                "(the paper's rotor needs 10)")
     for key, name, value in _quantities(case):
         low, high, unit, why = PLAUSIBLE[name]
         if not low <= value <= high:
             return f"{key} = {value:g} {unit} is not plausible: expected {low:g} to {high:g} {unit} ({why})"
+    return None
+
+
+def gravity_problem(case: Case) -> str | None:
+    """Why the rotor cannot rest under ``model.gravity``, naming the keys, or None.
+
+    Its static sag needs at least two bearings with stiffness along every direction gravity acts
+    in: on one the rotor would turn about it, on none fall freely.
+    """
+    gravity = case.model.gravity
+    if gravity is None:
+        return None
+    for axis, key in ((0, "kxx"), (1, "kyy")):
+        if gravity[axis] == 0.0:
+            continue
+        held = [i for i, b in enumerate(case.bearing) if np.any(np.asarray(getattr(b, key)) != 0.0)]
+        if len(held) < 2:
+            keys = ", ".join(f"bearing.{i}.{key}" for i in range(len(case.bearing)))
+            return (f"model.gravity = [{gravity[0]:g}, {gravity[1]:g}] m/s^2 needs two bearings with stiffness "
+                    f"along it to hold the rotor at rest, but {len(held)} of {keys} is not zero; "
+                    "a rotor free to fall or turn under gravity is not supported")
     return None
 
 
@@ -266,23 +325,27 @@ def fastest_eigenvalue(dynamics) -> float:
 
 @dataclass(frozen=True)
 class Effort:
-    """The integration effort of a run-up: spin ``revolutions``, the ``fastest`` kept eigenvalue (1/s; NaN if
-    not computed), the estimated ``steps`` and the ``integrator``."""
+    """The integration effort of a run-up: spin ``revolutions``, the ``fastest`` eigenvalue (1/s; NaN if
+    not computed) of the kept modes or of the spin and drive (``spin_bound``), the estimated ``steps`` and
+    the ``integrator``."""
 
     revolutions: float
     fastest: float
     steps: float
     integrator: str
+    spin_bound: bool = False
 
 
 def run_effort(plan) -> Effort:
-    """The effort of a planned run-up (:func:`rotorsweep.simulation.plan.plan_run`): its nominal spin and kept modes."""
+    """The effort of a planned run-up (:func:`rotorsweep.simulation.plan.plan_run`): its nominal spin, its kept
+    modes and the stiffness of its drive and load (``plan.spin_rate``)."""
     formulation = plan.formulation
     revolutions = float(np.trapezoid(np.abs(plan.nominal), plan.times) / (2 * np.pi))
     explicit = formulation.integrator in EXPLICIT
-    fastest = fastest_eigenvalue(formulation.dynamics) if explicit else math.nan
+    lateral = fastest_eigenvalue(formulation.dynamics) if explicit else math.nan
+    fastest = max(lateral, plan.spin_rate) if explicit else math.nan
     steps = step_estimate(revolutions, float(plan.times[-1]), fastest, explicit)
-    return Effort(revolutions, fastest, steps, formulation.integrator)
+    return Effort(revolutions, fastest, steps, formulation.integrator, explicit and plan.spin_rate > lateral)
 
 
 def effort_problem(case: Case, effort: Effort) -> str | None:
@@ -292,6 +355,11 @@ def effort_problem(case: Case, effort: Effort) -> str | None:
     if STEPS_PER_REVOLUTION * effort.revolutions >= effort.steps:
         cause = (f"{effort.revolutions:.2g} spin revolutions in run.duration = {case.run.duration:g} s "
                  "(set by the [drive] keys torque, acceleration, initial_speed): shorten the run or weaken the drive")
+    elif effort.spin_bound:
+        cause = (f"the drive and its load (|eigenvalue| {effort.fastest:.2g} 1/s of the spin's own equation, from a "
+                 "speed controller's bandwidth, a motor's torque slope, drive.load_viscous or drive.load_quadratic) "
+                 f"limit {effort.integrator} to steps of {EXPLICIT_STABILITY / effort.fastest:.2g} s: soften them "
+                 'or use run.method = "full"')
     else:
         cause = (f"the fastest kept mode (|eigenvalue| {effort.fastest:.2g} 1/s, from the bearing stiffness or "
                  f"damping or the shaft's stiffness) limits {effort.integrator} to steps of "
@@ -311,11 +379,40 @@ def _nodes(case: Case) -> int:
 def check_run(case: Case, output: Path, force: bool = False) -> None:
     """Refuse an implausible unbalance (CaseError); unless ``force``, a run that does not fit in RAM or on
     disk (TooLarge, a CaseError)."""
-    problem = implausible(case) or unbalance_problem(case)
+    problem = implausible(case) or unbalance_problem(case) or gravity_problem(case)
     if problem:
         raise CaseError(problem)
     if not force:
         _check_size(run_needs(case, _nodes(case)), output)
+
+
+def check_points(points: Sequence[tuple[str, Case, Path]], directory: Path, force: bool = False) -> None:
+    """Refuse a study before any runs if ``run`` would refuse one of its points.
+
+    ``points`` are ``(label, case, run file)``.  Every point must be plausible (CaseError); unless
+    ``force``, each must fit in RAM and on disk, and the run files not there yet must fit on the
+    disk together (TooLarge).  Each message names the point by its ``label``.
+    """
+    for label, case, _ in points:
+        problem = implausible(case) or unbalance_problem(case) or gravity_problem(case)
+        if problem:
+            raise CaseError(f"point {label}: {problem}")
+    if force:
+        return
+    free = {"RAM": free_memory(), "disk": free_disk(directory / "x")}
+    where = {"RAM": "available", "disk": f"free in {Path(directory).resolve()}"}
+    total, new = 0.0, 0
+    for label, case, path in points:
+        needs = run_needs(case, _nodes(case))
+        message = excess(needs, free, where)
+        if message:
+            raise TooLarge(f"point {label}: {message}")
+        if not Path(path).exists():
+            total += sum(n.size for n in needs if n.resource == "disk")
+            new += 1
+    if total > free["disk"]:
+        raise TooLarge(f"the {new} run files of the study: need about {size_text(total)} of disk, "
+                       f"{size_text(free['disk'])} {where['disk']}")
 
 
 def check_run_effort(case: Case, plan, force: bool = False) -> None:
@@ -328,8 +425,27 @@ def check_run_effort(case: Case, plan, force: bool = False) -> None:
 def check_modes(case: Case, output: Path, force: bool = False) -> None:
     """Refuse implausible material, shaft or bearings (CaseError); unless ``force``, a modal analysis that
     does not fit in RAM or on disk (TooLarge, a CaseError)."""
-    problem = implausible(case)
+    problem = implausible(case) or gravity_problem(case)
     if problem:
         raise CaseError(problem)
     if not force:
         _check_size(modes_needs(case, _nodes(case)), output)
+
+
+def check_response(case: Case, output: Path, force: bool = False) -> None:
+    """Refuse implausible material, shaft, bearings or speeds (CaseError); unless ``force``, a steady response
+    that does not fit in RAM or on disk (TooLarge, a CaseError) or would take too long (TooLong)."""
+    problem = implausible(case) or gravity_problem(case)
+    if problem:
+        raise CaseError(problem)
+    if force:
+        return
+    nodes = _nodes(case)
+    _check_size(response_needs(case, nodes), output)
+    settings = case.response
+    given = len(settings.speeds) if settings.speeds is not None else settings.points
+    seconds = RESPONSE_SECONDS_PER_SOLVE * (given + RESPONSE_REFINED_SPEEDS) * (4 * nodes) ** 3
+    if seconds > MAX_RESPONSE_SECONDS:
+        key = "response.speeds" if settings.speeds is not None else "response.points"
+        raise TooLong(f"response: about {seconds:.2g} s for {key} ({given} speeds) with shaft.elements = "
+                      f"{case.shaft.total_elements}, more than {MAX_RESPONSE_SECONDS:g} s; use fewer speeds")

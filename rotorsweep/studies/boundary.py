@@ -1,7 +1,7 @@
 """Stability boundary: per value of a varied key, the smallest value of a search key that passes critical K.
 
 For each varied value, bisection on ``[LO, HI]`` of the search key (e.g. ``drive.acceleration``)
-finds where the run starts to pass forward critical speed ``K`` (its verdict's ``passed`` for
+finds where the run starts to pass critical speed ``K`` (its verdict's ``passed`` for
 the critical numbered ``K``), assuming a run passes for every search value above the threshold
 and fails below it.  The bracket is checked first (LO must fail, HI must pass).  The true
 threshold lies in the final bracket ``(bracket_low, bracket_high]``, narrower than the
@@ -22,17 +22,23 @@ from pathlib import Path
 
 import numpy as np
 
+from ..analysis.criticals import judged_criticals
+from ..analysis.modal import critical_speeds
+from ..analysis.reduction import modal_basis
+from ..analysis.statics import about_equilibrium
 from ..errors import InputError
 from ..files.h5io import atomic_h5, dataset, string_attr
 from ..progress import ProgressCallback
 from ..rotor.case import Case, case_to_toml, key_unit, value_text
 from ..rotor.model import build_model
+from ..simulation.plan import CRITICAL_BASIS_MODES, CRITICAL_BASIS_RATIO
 from ..simulation.response_io import compute_response
 from .executors import Runner
 from .study import (
     Column,
     Point,
     Row,
+    check_study,
     column_name,
     is_number,
     parse_vary,
@@ -258,6 +264,11 @@ def build_boundary(
     if bad is not None:
         given = f"{variation.key}={value_text(bad, compact=True)}"
         raise InputError("vary", given, "a boundary needs numbers to fit against")
+    existing = judged_criticals_count(base)
+    if critical > existing:
+        raise InputError("critical", critical, f"the rotor has {existing} critical speeds up to "
+                         f"modes.max_speed = {base.modes.max_speed:g} rad/s; give 1 to {existing}, or raise "
+                         "modes.max_speed")
     quasi_static = tuple(quasi_static_threshold(lo.case, critical, key) for lo, _ in ends)
     return BoundaryStudy(
         base, data, critical, variation.key, variation.texts, tuple(map(float, values)), key, low, high, tol,
@@ -265,9 +276,18 @@ def build_boundary(
     )
 
 
+def judged_criticals_count(case: Case) -> int:
+    """How many critical speeds (:mod:`rotorsweep.analysis.criticals`) the case's linear rotor has up to
+    ``modes.max_speed`` (rad/s)."""
+    model = about_equilibrium(build_model(case))
+    top = case.modes.max_speed
+    basis = modal_basis(model, CRITICAL_BASIS_RATIO * top, min_modes=CRITICAL_BASIS_MODES)
+    return int(judged_criticals(model, critical_speeds(model, max_speed=top, basis=basis), basis).speed.size)
+
+
 def quasi_static_threshold(case: Case, critical: int, search_key: str) -> float:
     """The least constant drive torque (N m) or acceleration (rad/s^2, torque over the spin inertia) that
-    passes forward critical ``critical`` with the case's loads, were it passed infinitely slowly: the peak
+    passes critical ``critical`` with the case's loads, were it passed infinitely slowly: the peak
     of ``T_res + T_load`` over its resonance (``rotorsweep response``; the order-4 branch with
     ``response.nonlinear``, the linear response otherwise).  NaN for another search key or drive kind."""
     if search_key not in QUASI_STATIC_KEYS or case.drive.kind != "torque":
@@ -327,12 +347,19 @@ class _Bisections:
 
 
 def run_boundary(
-    study: BoundaryStudy, directory: str | Path, runner: Runner, progress: ProgressCallback | None = None
+    study: BoundaryStudy, directory: str | Path, runner: Runner, progress: ProgressCallback | None = None,
+    force: bool = False,
 ) -> BoundaryResult:
-    """Run every search to its tolerance and write ``boundary.csv`` and ``boundary.h5`` in ``directory``."""
+    """Run every search to its tolerance and write ``boundary.csv`` and ``boundary.h5`` in ``directory``.
+
+    Both ends of every bracket go through the guards of ``run`` first (``force`` as for ``run``): one
+    refused end refuses the study before any runs.
+    """
+    ends = [study.point(i, end) for i in range(len(study.values)) for end in (study.start(i), study.high)]
+    check_study(ends, Path(directory), force)
     with study_directory(directory) as directory:
         bisections = _Bisections(study)
-        tally = run_points(bisections, directory, runner, progress)
+        tally = run_points(bisections, directory, runner, progress, force)
         result = BoundaryResult(study, directory, tuple(bisections.searches), tally.ran, tally.reused)
         write_boundary(directory, result)
     return result

@@ -36,6 +36,7 @@ from rotorsweep import __version__
 from rotorsweep.errors import CaseError, OutputError, OutputWriteError, SolverError
 from rotorsweep.rotor.case import Case, case_to_toml, load_case
 from rotorsweep.studies.executors import quiet_warnings
+from rotorsweep.text import printable
 
 EXIT_OK = 0
 EXIT_INVALID = 2
@@ -129,8 +130,10 @@ def error_object(message: str, code: int, details: dict | None = None) -> dict:
 
 
 def report(message: str, code: int, details: dict | None = None) -> None:
-    """Print ``error: message`` in red on stderr, and its JSON object on stdout under ``--json``."""
-    Console(stderr=True).print(f"error: {shorten(message)}", style="red", markup=False, highlight=False, soft_wrap=True)
+    """Print ``error: message`` in red on stderr (control characters escaped), and its JSON object on stdout
+    under ``--json``."""
+    Console(stderr=True).print(f"error: {shorten(printable(message))}", style="red", markup=False, highlight=False,
+                               soft_wrap=True)
     if _json_errors.get():
         typer.echo(json.dumps(error_object(message, code, details)))
 
@@ -192,6 +195,8 @@ def command(name: str | None = None, **options: object) -> Callable[[F], F]:
                 fail(str(exc), EXIT_OUTPUT)  # writing a CSV or a figure failed
             except KeyboardInterrupt:
                 fail("interrupted", EXIT_INTERRUPTED)
+            except MemoryError:  # the RAM guard's estimate was skipped (--force) or short
+                fail("out of memory: this case needs more RAM than the machine gives; no file written", EXIT_SOLVER)
             except Exception as exc:  # a bug: the traceback follows on stderr, exit 1
                 if _json_errors.get():
                     typer.echo(json.dumps(error_object(f"internal error: {type(exc).__name__}: {exc}", 1)))
@@ -234,6 +239,7 @@ def modes(
             "--json", help="Print only a JSON summary (rad/s) on stdout, not the table; on error {error, exit_code}."
         ),
     ] = False,
+    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No table.")] = False,
     overrides: SetOption = None,
     force: ForceOption = False,
 ) -> None:
@@ -258,7 +264,7 @@ def modes(
     write_modes(output, loaded, result)
     if as_json:
         typer.echo(json.dumps(summary(result)))
-    else:
+    elif not quiet:
         Console().print(modes_table(result))
 
 
@@ -304,7 +310,7 @@ def run(
             console.print(line)
         if summary.verdict is not None and (line := instability_line(summary.verdict)) is not None:
             console.print(line)
-        console.print(f"wrote {output} ({summary.wall_time:.1f} s)")
+        console.print(f"wrote {printable(output)} ({summary.wall_time:.1f} s)", markup=False, highlight=False)
     if failed:
         fail(summary.message, EXIT_SOLVER, summary.as_json())
 
@@ -360,7 +366,7 @@ def waterfall(
 
     check_output_file(output, [result])
     waterfall_file(result, output, node=node, dof=dof, bands=bands)
-    typer.echo(f"wrote {output}")
+    typer.echo(f"wrote {printable(output)}")
 
 
 @command()
@@ -388,7 +394,7 @@ def plot(
     span = parse_window(window) if window is not None else None
     figure = plot_files(files, kind, node=node, dof=dof, rpm=rpm, envelope=envelope, window=span)
     save(figure, output)
-    typer.echo(f"wrote {output}")
+    typer.echo(f"wrote {printable(output)}")
 
 
 JobsOption = Annotated[
@@ -426,26 +432,30 @@ def sweep(
     scheduler: SchedulerOption = None,
     quiet: QuietOption = False,
     overrides: SetOption = None,
+    force: ForceOption = False,
 ) -> None:
     """Parameter study: one run file per point and summary.csv/.h5 in DIR; a rerun skips finished points."""
     from rotorsweep.files.h5io import check_output_dir
-    from rotorsweep.studies.executors import open_runner
+    from rotorsweep.studies.executors import check_runner, open_runner
     from rotorsweep.studies.sweep import build_study, describe, run_sweep
     from rotorsweep.ui.report import study_progress
 
+    check_runner(jobs, scheduler)
     study = build_study(case, vary, zipped, overrides or ())
     check_output_dir(output, [case])
     try:
         with open_runner(jobs, scheduler) as runner, study_progress("sweep", len(study.points), quiet) as progress:
-            result = run_sweep(study, output, runner, progress)
+            result = run_sweep(study, output, runner, progress, force)
     except KeyboardInterrupt:
         fail(study_interrupted_message(output / "summary.csv"), EXIT_INTERRUPTED)
     if not quiet:
-        typer.echo(describe(result))
-    failed = result.count("failed")
-    if failed:
+        typer.echo(printable(describe(result)))
+    failed, refused = result.count("failed"), result.count("refused")
+    if failed or refused:
         summary = output / "summary.csv"
-        fail(f"{failed} of {len(result.rows)} points failed: see the message column of {summary}", EXIT_SOLVER)
+        which = " or ".join(w for n, w in ((failed, "failed"), (refused, "were refused")) if n)
+        fail(f"{failed + refused} of {len(result.rows)} points {which}: see the message column of {summary}",
+             EXIT_SOLVER)
 
 
 def study_interrupted_message(summary: Path) -> str:
@@ -478,23 +488,25 @@ def boundary(
     scheduler: SchedulerOption = None,
     quiet: QuietOption = False,
     overrides: SetOption = None,
+    force: ForceOption = False,
 ) -> None:
     """Stability boundary: per varied value, the smallest search value whose run passes critical speed K."""
     from rotorsweep.files.h5io import check_output_dir
     from rotorsweep.studies.boundary import build_boundary, describe, run_boundary
-    from rotorsweep.studies.executors import open_runner
+    from rotorsweep.studies.executors import check_runner, open_runner
     from rotorsweep.ui.report import study_progress
 
+    check_runner(jobs, scheduler)
     study = build_boundary(case, critical, vary, search, tol, overrides or ())
     check_output_dir(output, [case])
     try:
         with open_runner(jobs, scheduler) as runner, study_progress("boundary", study.expected_runs, quiet) as bar:
-            result = run_boundary(study, output, runner, bar)
+            result = run_boundary(study, output, runner, bar, force)
     except KeyboardInterrupt:
         fail("interrupted; the finished runs are kept: rerun to resume", EXIT_INTERRUPTED)
     if not quiet:
         for line in describe(result):
-            typer.echo(line)
+            typer.echo(printable(line))
     failed = sum(bool(s.error) for s in result.searches)
     if failed:
         table = output / "boundary.csv"
@@ -508,18 +520,24 @@ def response(
     as_json: Annotated[bool, typer.Option("--json", help="Print only the JSON summary (SI) on stdout.")] = False,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No table.")] = False,
     overrides: SetOption = None,
+    force: ForceOption = False,
 ) -> None:
     """Steady 1X unbalance response, API 684 figures, resistive torque and run-up prediction per critical speed."""
     from rotorsweep.files.h5io import check_output_file
+    from rotorsweep.simulation import guards
     from rotorsweep.simulation.response_io import compute_response, summary, write_response
     from rotorsweep.ui.report import response_table
 
     loaded = load(case, overrides)
     check_output_file(output, [case])
-    result = compute_response(loaded)
+    guards.check_response(loaded, output, force)
+    try:
+        result = compute_response(loaded)
+    except ValueError as exc:  # no steady whirl, or a grid numpy cannot hold
+        raise SolverError(f"response: {exc}") from None
     write_response(output, loaded, result)
     if as_json:
         typer.echo(json.dumps(summary(result)))
     elif not quiet:
         Console().print(response_table(result))
-        typer.echo(f"wrote {output}")
+        typer.echo(f"wrote {printable(output)}")

@@ -48,7 +48,7 @@ T = TypeVar("T")
 
 
 class NothingToPlot(CaseError):
-    """The result holds nothing that its figure draws (no forward critical speed, no threshold)."""
+    """The result holds nothing that its figure draws (no critical speed, no threshold)."""
 
 
 def _pyplot():
@@ -244,7 +244,7 @@ def plot_spin(runs: SpinHistory | Sequence[SpinHistory], rpm: bool = False, wind
     title, labels = _labels(runs)
     unit, factor = _speed_units(rpm)
     angle_ax, speed_ax = _axes(ax, title, rows=2)
-    criticals: set[tuple[int, float]] = set()  # (number, speed) of every run's forward critical speeds
+    criticals: set[tuple[int, float]] = set()  # (number, speed) of every run's judged critical speeds
     labelled = False
     for run, label in zip(runs, labels, strict=True):
         part = window_slice(run.time, window)
@@ -532,7 +532,7 @@ def plot_sommerfeld(response: ResponseFile, rpm: bool = False, title: str = "", 
 def plot_polar(response: ResponseFile, node: int | None = None, title: str = "", ax=None):
     """Polar (Nyquist) plot of a steady response: the complex 1X amplitude U of a node's x deflection.
 
-    The curve runs with the spin speed from the origin; the forward critical speeds are marked.
+    The curve runs with the spin speed from the origin; the judged critical speeds are marked.
     """
     index = _response_node(response, node)
     (ax,) = _axes(ax, title)
@@ -553,9 +553,18 @@ def plot_polar(response: ResponseFile, node: int | None = None, title: str = "",
 
 
 def save(fig, output: str | Path) -> None:
-    """Write ``fig`` to ``output``; the format (png, pdf, svg) follows the suffix."""
+    """Write ``fig`` to ``output`` atomically (aside, then renamed); the format (png, pdf, svg) follows the suffix.
+
+    A failed write (disk full, a file-size limit) leaves no partial figure and any earlier one unchanged.
+    """
     output = Path(output)
     if output.suffix.lower() not in FORMATS:
         raise InputError("output", output, f"the file name must end in {', '.join(FORMATS)}")
     output.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(output, dpi=DPI)
+    part = output.with_name(output.name + ".part")
+    try:
+        fig.savefig(part, dpi=DPI, format=output.suffix.lower().lstrip("."))
+    except BaseException:
+        part.unlink(missing_ok=True)
+        raise
+    os.replace(part, output)

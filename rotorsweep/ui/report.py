@@ -23,6 +23,7 @@ from ..analysis.verdict import WHIRL_NAMES, Verdict
 from ..files.readers import case_title, shorten
 from ..files.results import RunFile
 from ..progress import ProgressCallback
+from ..text import printable
 
 if TYPE_CHECKING:  # the analyses' results: their modules load with the commands that make them
     from ..analysis.modal import ModalAnalysis
@@ -138,7 +139,7 @@ def verdict_table(verdict: Verdict, title: str = "", all_columns: bool = False) 
         columns = [c for c in columns if c.name != "whirl"]
     elif all_columns:  # room for the whirl in 80 columns: the speed is in rad/s already
         columns = [c for c in columns if c.unit != "rpm"]
-    heading = Text(shorten(title)) if title else None
+    heading = Text(printable(shorten(title))) if title else None
     table = Table(title=heading, box=box.SIMPLE_HEAD, collapse_padding=True, pad_edge=False)
     for column in columns:
         table.add_column(f"{column.name}\n({column.unit})" if column.unit else column.name, justify="right")
@@ -172,8 +173,9 @@ def balance_line(verdict: Verdict) -> Text | None:
 
 
 def show_run(run: RunFile, console: Console, all_columns: bool = False) -> None:
-    """Print what ``rotorsweep show`` reports about a result file (file text shown as written, not as markup)."""
-    console.print(Text.assemble((str(run.path), "bold"), "  ", case_title(run.case)))
+    """Print what ``rotorsweep show`` reports about a result file (file text as text, not markup, its control
+    characters escaped)."""
+    console.print(Text.assemble((printable(run.path), "bold"), "  ", printable(case_title(run.case))))
     console.print(
         Text(
             f"rotorsweep {run.version}; {run.samples} samples over {run.duration:.3f} s; "
@@ -192,7 +194,7 @@ def show_run(run: RunFile, console: Console, all_columns: bool = False) -> None:
     if run.verdict is not None and (line := instability_line(run.verdict)) is not None:
         console.print(line)
     if run.message:
-        console.print(Text(f"message: {shorten(run.message, MESSAGE_LIMIT)}"))
+        console.print(Text(f"message: {printable(shorten(run.message, MESSAGE_LIMIT))}"))
 
 
 def _fmt(value: float, spec: str) -> str:
@@ -203,11 +205,12 @@ def modes_table(result: ModalAnalysis) -> Table:
     """Critical speeds with their whirl, the branch's frequency at rest, damping ratio and log decrement."""
     s = result.critical_speeds
     top = result.campbell.speed.max()
-    table = Table(title=f"Critical speeds (1X crossings) up to {top:.6g} rad/s")
-    headers = ("#", "whirl", "speed (rad/s)", "speed (rpm)", "at rest (rad/s)", "damping ratio (1)", "log dec (1)")
+    table = Table(title=f"Critical speeds (1X crossings) up to {top:.6g} rad/s", box=box.SIMPLE_HEAD,
+                  collapse_padding=True, pad_edge=False)
+    headers = ("#", "whirl", "speed\n(rad/s)", "speed\n(rpm)", "at rest\n(rad/s)", "damping\n(1)", "log dec\n(1)")
     for header in headers:
         table.add_column(header, justify="left" if header == "whirl" else "right")
-    table.caption = "at rest: damped natural frequency of the same branch at zero speed"
+    table.caption = "at rest: damped natural frequency of the branch at zero speed; damping: its ratio"
     if not s.speed.size:
         table.caption = f"no branch crosses omega = Omega below {top:.6g} rad/s"
     table.caption += "\n" + onset_caption(result.instability, top)
@@ -215,8 +218,8 @@ def modes_table(result: ModalAnalysis) -> Table:
     rows = zip(s.speed, s.whirl, s.rest_frequency, s.damping_ratio, s.log_decrement, strict=True)
     for i, (speed, whirl, rest, zeta, delta) in enumerate(rows, start=1):
         table.add_row(
-            str(i), names[int(whirl)], f"{speed:.2f}", f"{speed * RPM_PER_RAD_S:.0f}", f"{rest:.2f}", f"{zeta:.4g}",
-            f"{delta:.4g}",
+            str(i), names[int(whirl)], f"{speed:.2f}", f"{speed * RPM_PER_RAD_S:.0f}", f"{rest:.2f}", f"{zeta:.3g}",
+            f"{delta:.3g}",
         )
     return table
 

@@ -407,7 +407,7 @@ class ResponseSettings(_Frozen):
     """Steady 1X unbalance response (``rotorsweep response``) on a grid of spin speeds.
 
     The grid is ``points`` equal steps up to ``max_speed`` (``modes.max_speed`` when not given),
-    or the explicit ``speeds``; either way it is refined around every forward critical speed.
+    or the explicit ``speeds``; either way it is refined around every judged critical speed.
     ``nonlinear`` also traces the steady whirls of the order-4 model through each critical speed.
     """
 
