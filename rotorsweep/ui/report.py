@@ -207,19 +207,20 @@ def modes_table(result: ModalAnalysis) -> Table:
     top = result.campbell.speed.max()
     table = Table(title=f"Critical speeds (1X crossings) up to {top:.6g} rad/s", box=box.SIMPLE_HEAD,
                   collapse_padding=True, pad_edge=False)
-    headers = ("#", "whirl", "speed\n(rad/s)", "speed\n(rpm)", "at rest\n(rad/s)", "damping\n(1)", "log dec\n(1)")
+    headers = ("#", "whirl", "speed\n(rad/s)", "speed\n(rpm)", "at rest\n(rad/s)", "damping\n(1)", "log dec\n(1)",
+               "excited")
     for header in headers:
         table.add_column(header, justify="left" if header == "whirl" else "right")
-    table.caption = "at rest: damped natural frequency of the branch at zero speed; damping: its ratio"
+    table.caption = ("at rest: damped natural frequency of the branch at zero speed; damping: its ratio; "
+                     "excited: by a forward 1X force (the unbalance), so a critical speed a run judges")
     if not s.speed.size:
         table.caption = f"no branch crosses omega = Omega below {top:.6g} rad/s"
     table.caption += "\n" + onset_caption(result.instability, top)
-    names = {1: "forward", -1: "backward", 0: "planar"}
-    rows = zip(s.speed, s.whirl, s.rest_frequency, s.damping_ratio, s.log_decrement, strict=True)
-    for i, (speed, whirl, rest, zeta, delta) in enumerate(rows, start=1):
+    rows = zip(s.speed, s.whirl, s.rest_frequency, s.damping_ratio, s.log_decrement, s.excited, strict=True)
+    for i, (speed, whirl, rest, zeta, delta, excited) in enumerate(rows, start=1):
         table.add_row(
-            str(i), names[int(whirl)], f"{speed:.2f}", f"{speed * RPM_PER_RAD_S:.0f}", f"{rest:.2f}", f"{zeta:.3g}",
-            f"{delta:.3g}",
+            str(i), WHIRL_NAMES[int(whirl)], f"{speed:.2f}", f"{speed * RPM_PER_RAD_S:.0f}", f"{rest:.2f}",
+            f"{zeta:.3g}", f"{delta:.3g}", "yes" if excited else "no",
         )
     return table
 
