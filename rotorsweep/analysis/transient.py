@@ -380,4 +380,6 @@ def _solve(problem, motion, tripped, t0, t1, y, t_eval, rtol, atol, method):
         raise SolverError(f"the solver failed near t = {t0:.6g} s: {exc}") from exc
     if sol.status == -1 or not np.all(np.isfinite(sol.y)):
         raise SolverError(f"the solver failed between t = {t0:.6g} s and {t1:.6g} s: {sol.message}")
+    if not len(sol.t):  # an event before the first sample: scipy leaves its output as empty lists
+        sol.t, sol.y = np.empty(0), np.empty((y.size, 0))
     return sol

@@ -260,10 +260,10 @@ def _finite_or_none(value: float) -> float | None:
 def mean_acceleration(t: np.ndarray, speed: np.ndarray, revolutions: float) -> float:
     """Least-squares slope (rad/s^2) of the speed over the last ``revolutions`` revolutions.
 
-    A spin rising at 2 rad/s^2 from 100 rad/s, sampled every ms for 1 s:
+    A spin rising at 2 rad/s^2 from 100 rad/s, sampled every ms for 1 s (the fit is exact but for rounding):
 
     >>> t = np.linspace(0.0, 1.0, 1001)
-    >>> round(mean_acceleration(t, 100.0 + 2.0 * t, revolutions=5.0), 12)
+    >>> round(mean_acceleration(t, 100.0 + 2.0 * t, revolutions=5.0), 9)
     2.0
     """
     final = max(abs(float(speed[-1])), 1e-12)

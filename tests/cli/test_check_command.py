@@ -198,7 +198,7 @@ def test_installed_console_script_reports_bad_input_without_traceback(tmp_path):
     data = paper_dict()
     data["unbalance"][0]["mass"] = -3e-3
     run = subprocess.run([console_script(), "check", write(tmp_path, data)], capture_output=True, text=True,
-                         stdin=subprocess.DEVNULL, timeout=60)
+                         stdin=subprocess.DEVNULL, timeout=180)
     assert run.returncode == 2
     assert run.stdout == ""
     assert run.stderr.startswith("error: unbalance.0.mass = -0.003 is not allowed")
@@ -207,7 +207,7 @@ def test_installed_console_script_reports_bad_input_without_traceback(tmp_path):
 
 def test_installed_console_script_checks_the_paper_case():
     run = subprocess.run([console_script(), "check", PAPER, "--set", "bearing.1.kxx=2e5"], capture_output=True,
-                         text=True, stdin=subprocess.DEVNULL, timeout=60)
+                         text=True, stdin=subprocess.DEVNULL, timeout=180)
     assert run.returncode == 0, run.stderr
     assert tomllib.loads(run.stdout)["bearing"][1]["kxx"] == 2e5
 

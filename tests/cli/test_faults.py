@@ -25,7 +25,7 @@ from rotorsweep.studies import executors
 from rotorsweep.studies.study import NOT_STARTED, STUDY_LOCK, study_directory
 from rotorsweep.ui import cli
 
-TIMEOUT = 60  # s, for any subprocess
+TIMEOUT = 180  # s, for any subprocess: one that imports numba can take 10+ s on a loaded 2-core machine
 
 
 LONG = ("--set", "run.duration=60", "--set", "run.output_rate=200")  # the paper case for ~9 s: to be stopped
@@ -59,11 +59,12 @@ def children(pid: int) -> list[int]:
 
 
 def alive(pid: int) -> bool:
+    """Whether ``pid`` runs (is neither gone nor a zombie); it may be reaped between the two looks."""
     try:
         os.kill(pid, 0)
-    except ProcessLookupError:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
+    except (ProcessLookupError, FileNotFoundError):
         return False
-    return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
 
 
 def outcome(path: Path) -> str:
@@ -246,8 +247,8 @@ def test_workers_of_a_killed_sweep_exit_and_write_nothing(tmp_path):
     wait_for(lambda: len(list(out.glob("*.h5.part"))) == 2, "both points to start")
     spawned = children(study.pid)
     study.kill()
-    study.communicate(timeout=10)  # returns once every process holding its pipes has closed them
-    wait_for(lambda: not any(alive(pid) for pid in spawned), "the workers to end", timeout=5)
+    study.communicate(timeout=TIMEOUT)  # returns once every process holding its pipes has closed them
+    wait_for(lambda: not any(alive(pid) for pid in spawned), "the workers to end", TIMEOUT)
     assert sorted(p.name for p in out.glob("run*")) == [  # the orphans did not finish their points
         "run.duration=60.h5.lock", "run.duration=60.h5.part", "run.duration=61.h5.lock", "run.duration=61.h5.part"
     ]

@@ -146,7 +146,7 @@ def test_sigint_leaves_a_complete_interrupted_file(tmp_path, jeffcott):
         wait_for(lambda: integrating_now() or proc.poll() is not None, "the run to integrate")
         assert proc.poll() is None, "the run ended before it could be interrupted"
         proc.send_signal(signal.SIGINT)
-        stdout, stderr = proc.communicate(timeout=60)
+        stdout, stderr = proc.communicate(timeout=180)
     finally:
         if proc.poll() is None:
             proc.kill()

@@ -4,13 +4,13 @@ import os
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import h5py
 import pytest
 import tomli_w
 import xarray as xr
+from processes import wait_for
 
 from rotors import read_csv, runner, tiny_rotor
 from rotorsweep.errors import CaseError
@@ -170,9 +170,7 @@ def test_a_killed_sweep_reruns_only_its_unfinished_points(tmp_path):
     out = tmp_path / "out"
     command = sweep_process(case_file, out)
     first = subprocess.Popen(command, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    deadline = time.monotonic() + 60
-    while not any(out.glob("unbalance*.h5")) and first.poll() is None and time.monotonic() < deadline:
-        time.sleep(0.01)
+    wait_for(lambda: any(out.glob("unbalance*.h5")) or first.poll() is not None, "the first point to finish")
     os.killpg(first.pid, signal.SIGKILL)  # the sweep and its workers, as a batch system kills a job
     first.wait()
     finished = {p.name: p.stat().st_mtime_ns for p in out.glob("unbalance*.h5")}

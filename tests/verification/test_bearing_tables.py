@@ -87,12 +87,18 @@ def test_response_at_a_speed_is_the_constant_response_there():
 
 
 def test_banded_response_follows_the_table(monkeypatch):
+    """Band storage against dense solves of ``Z(W) X = F``: both backward stable, so they differ by rounding
+    of about ``eps cond(Z)`` relative (cond(Z) ~ 4e6 here, so 1e-9); allowed 20 x that, normwise."""
     model = build_model(case_from_dict(tabled(flexible_rotor(elements=24))))
     speeds = np.array([60.0, 180.0, 330.0, 500.0])
     banded = harmonic.response_function(model)(speeds)
     monkeypatch.setattr(harmonic, "BANDED_RATIO", 10**6)  # dense solves
-    np.testing.assert_allclose(banded, harmonic.response_function(model)(speeds), rtol=1e-9,
-                               atol=1e-12 * np.abs(banded).max())
+    dense = harmonic.response_function(model)(speeds)
+    for speed, x_banded, x_dense in zip(speeds, banded, dense, strict=True):
+        frozen = model.at_speed(speed)
+        z = frozen.stiffness + 1j * speed * frozen.damping + speed**2 * (1j * frozen.gyroscopic - frozen.linear_mass())
+        rounding = np.finfo(float).eps * np.linalg.cond(z)
+        assert np.linalg.norm(x_banded - x_dense) <= 20 * rounding * np.linalg.norm(x_dense)
 
 
 def test_jeffcott_critical_is_the_crossing_of_the_stiffness_law(jeffcott):
@@ -115,7 +121,9 @@ def test_jeffcott_critical_is_the_crossing_of_the_stiffness_law(jeffcott):
     assert closed > 1.3 * rotor.omega_d
     np.testing.assert_allclose(found[0], closed, rtol=1e-5)  # the shaft is not quite rigid: 8e-7
     frozen = modal.critical_speeds(model.at_speed(found[0]), 80.0).forward  # the same root, frozen there
-    np.testing.assert_allclose(frozen[0], found[0], rtol=1e-7)  # the nearly degenerate pair: ~sqrt(eps) rounding
+    # the forward and backward modes are a nearly degenerate pair of a non-symmetric eigenproblem: rounding
+    # moves them by ~sqrt(eps) = 1.5e-8 relative (1.8e-8 measured); allowed 100 x that
+    np.testing.assert_allclose(frozen[0], found[0], rtol=100 * np.sqrt(np.finfo(float).eps))
     campbell = modal.campbell(model, [0.0, found[0]], 2)  # the Campbell diagram at that speed crosses 1X
     assert np.min(np.abs(campbell.frequency[1] - found[0])) < 1e-6 * found[0]
 

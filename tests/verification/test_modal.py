@@ -30,6 +30,13 @@ def paper():
     return build_model(load_case(PAPER))
 
 
+def eigen_rounding(every: np.ndarray, frequencies: np.ndarray) -> np.ndarray:
+    """How far rounding may move two computed ``frequencies`` (rad/s) apart, relative: a backward-stable
+    symmetric eigen-solver errs by about ``eps w_max^2`` in ``w^2`` (``w_max``: the largest of ``every``),
+    so ``eps w_max^2 / (2 w^2)`` in ``w`` for each of the two."""
+    return np.finfo(float).eps * np.max(every) ** 2 / np.asarray(frequencies) ** 2
+
+
 def pairs(frequencies: np.ndarray) -> np.ndarray:
     """One value of each (equal) pair of lateral frequencies."""
     return frequencies[::2]
@@ -54,7 +61,9 @@ def rayleigh_pinned(n: np.ndarray, length: float, outer: float, inner: float = 0
 def test_free_free_beam_matches_euler_bernoulli():
     """Zero-stiffness bearings: 4 rigid-body zeros, then (beta L)^2 sqrt(EI / rho A) / L^2 in pairs.
 
-    r/L = 1e-3 keeps the rotary inertia the model includes below 1e-5 of the frequencies.
+    r/L = 1e-3 keeps the rotary inertia the model includes below 1e-5 of the frequencies.  Each pair is
+    one double eigenvalue, apart only by the eigen-solver's rounding (2.5e-10 relative for the first
+    here, as :func:`eigen_rounding` bounds it): allowed 20 x that.
     """
     radius = 1e-3
     w = modal.natural_frequencies(rotor(elements=20, radius=radius))
@@ -62,7 +71,7 @@ def test_free_free_beam_matches_euler_bernoulli():
     exact = FREE_FREE_BETA_L**2 * np.sqrt(STEEL["youngs_modulus"] * inertia / (STEEL["density"] * area))
     assert np.all(w[:4] < 1e-5 * w[4])
     np.testing.assert_allclose(w[4:10:2], exact, rtol=1e-3)
-    np.testing.assert_allclose(w[5:10:2], w[4:10:2], rtol=1e-10)
+    assert np.all(np.abs(w[5:10:2] / w[4:10:2] - 1) <= 20 * eigen_rounding(w, w[4:10:2]))
 
 
 def test_pinned_pinned_shaft_matches_rayleigh_beam():
@@ -81,9 +90,12 @@ def test_hollow_shaft_frequency_follows_sqrt_i_over_a():
 
 
 def test_two_identical_sections_equal_the_uniform_shaft():
+    """The same matrices up to rounding: the frequencies agree to 20 x the eigen-solver's rounding
+    (:func:`eigen_rounding`, 1e-10 relative for the first pair)."""
     half = {"length": 0.5, "radius": 0.02, "elements": 5}
     stepped = modal.natural_frequencies(rotor(k=1e6, shaft={"section": [half, half]}))
-    np.testing.assert_allclose(stepped[:12], modal.natural_frequencies(rotor(k=1e6))[:12], rtol=1e-10)
+    uniform = modal.natural_frequencies(rotor(k=1e6))
+    assert np.all(np.abs(stepped[:12] / uniform[:12] - 1) <= 20 * eigen_rounding(uniform, uniform[:12]))
 
 
 def test_rigid_shaft_on_soft_springs():

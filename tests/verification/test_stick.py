@@ -66,12 +66,17 @@ class RisingTorque:
         return self.rate * t
 
 
+@pytest.mark.parametrize("coulomb", [0.00995, 0.01, 0.01005], ids=["before-a-chunk-end", "at-it", "after-it"])
 @pytest.mark.parametrize("sign", [1, -1], ids=["forward", "backward"])
-def test_a_held_spin_is_released_when_the_drive_exceeds_the_load(jeffcott, sign):
-    """Torque ``+-a t`` against ``T_L`` from rest: held to ``t* = T_L / a``, then ``w = +-a (t - t*)^2 / (2 J)``."""
+def test_a_held_spin_is_released_when_the_drive_exceeds_the_load(jeffcott, sign, coulomb):
+    """Torque ``+-a t`` against ``T_L`` from rest: held to ``t* = T_L / a``, then ``w = +-a (t - t*)^2 / (2 J)``.
+
+    ``t*`` is 2.5 ms before the chunk end at 0.5 s (also a sample), exactly at it (rounding decides in
+    which chunk the release event falls), or 2.5 ms after it, before that chunk's first sample (an
+    event before any sample of a solve once crashed the integration)."""
     model = build_model(case_from_dict(jeffcott(unbalance_mass=1e-6).case({"kind": "torque", "torque": 0.0})))
     dynamics = reduce(model, modal_basis(model, 100.0))
-    rate, coulomb = sign * 0.02, 0.01
+    rate = sign * 0.02
     problem = RunupProblem(dynamics, RisingTorque(rate), SpinLoad(coulomb))
     assert problem.initial_motion(0.0, problem.initial_state()) == HELD
     chunks = list(integrate(problem, 1.0, 100.0, 0.25, 1e-10, 1e-12, "DOP853"))
