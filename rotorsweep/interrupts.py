@@ -73,6 +73,17 @@ def start() -> None:
     _State.received, _State.depth = 0, 0
 
 
+def raise_lost() -> None:
+    """Raise KeyboardInterrupt again if an interrupt already raised has been lost.
+
+    Python drops an exception raised inside a finalizer or a weakref callback (it prints
+    "Exception ignored"), so a signal handled while one runs would be lost; a loop that must stop
+    calls this between its steps.
+    """
+    if _State.installed and _State.received and not _State.depth:
+        raise KeyboardInterrupt
+
+
 @contextlib.contextmanager
 def deferred() -> Iterator[None]:
     """Hold the first interrupt during the body; raise it once the body has completed."""

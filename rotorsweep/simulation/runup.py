@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import interrupts
 from ..analysis.reduction import ResidualResponse
 from ..analysis.response import balance_ahead
 from ..analysis.statics import linearised
@@ -169,6 +170,7 @@ def run_case(
                 if progress is not None:
                     speed, passed = float(values["spin/speed"][-1]), int(tracker.passed().sum())
                     progress(float(chunk.t[-1]), duration, speed=speed, passed=passed)
+                interrupts.raise_lost()
         except SolverError as exc:
             outcome, message = "failed", str(exc)
         except KeyboardInterrupt:

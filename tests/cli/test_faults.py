@@ -9,6 +9,7 @@ import socket
 import subprocess
 import sys
 import threading
+import weakref
 from http.server import BaseHTTPRequestHandler, HTTPServer
 from pathlib import Path
 
@@ -198,6 +199,34 @@ def test_sigterm_while_starting_up_stops_with_a_message(tmp_path):
         assert line in ("error: interrupted before the command started: no file written",
                         "error: interrupted before the integration started: no file written")
         assert list(tmp_path.iterdir()) == []
+
+
+def test_an_interrupt_lost_in_a_weakref_callback_still_stops_the_run(tmp_path, monkeypatch):
+    """Python drops an exception raised inside a weakref callback (h5py runs many), printing "Exception
+    ignored": the KeyboardInterrupt of a SIGINT handled there is raised again after the chunk."""
+    from rotorsweep import interrupts
+    from rotorsweep.files import results
+    from rotorsweep.rotor.case import case_from_dict
+    from rotorsweep.simulation.runup import run_case
+
+    for name, value in (("installed", True), ("received", 0), ("depth", 0), ("notify", False)):
+        monkeypatch.setattr(interrupts._State, name, value)
+    dropped, appends, original = [], [], results.RunWriter.append
+    monkeypatch.setattr(sys, "unraisablehook", lambda unraisable: dropped.append(unraisable.exc_type))
+
+    def append_then_lose_a_sigint(self, t, values):
+        original(self, t, values)
+        appends.append(t.size)
+        if len(appends) == 2:
+            owner = type("Owner", (), {})()
+            reference = weakref.ref(owner, lambda _: interrupts._handle(signal.SIGINT, None))  # noqa: F841
+            del owner  # the callback runs now
+
+    monkeypatch.setattr(results.RunWriter, "append", append_then_lose_a_sigint)
+    with pytest.raises(KeyboardInterrupt):
+        run_case(case_from_dict(tiny_rotor(duration=2.0, chunk=0.25)), tmp_path / "x.h5")
+    assert dropped == [KeyboardInterrupt] and len(appends) == 2
+    assert outcome(tmp_path / "x.h5") == "interrupted"
 
 
 def test_an_interrupt_before_the_integration_leaves_the_previous_file(case_file, tmp_path, monkeypatch):

@@ -3,7 +3,7 @@
 from typing import Any
 
 import tomli_w
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from rotors import PAPER_CASE as PAPER
@@ -56,6 +56,8 @@ def loads_or_case_error(load) -> None:
 
 @settings(max_examples=150, deadline=None)
 @given(toml_documents)
+@example({"float": []})  # unknown keys named like pydantic's union members: once an IndexError
+@example({"shaft": {"constrained-float": 1, "tuple[x]": 2}})
 def test_arbitrary_documents_load_or_raise_case_error(document):
     loads_or_case_error(lambda: case_from_dict(document))
 

@@ -202,6 +202,14 @@ class TestRigidDiskRotor:
         stiff = {"density": STEEL["density"], "youngs_modulus": 2e15}
         return rotor(elements=2, length=self.LENGTH, radius=self.RADIUS, k=self.K, material=stiff, disk=[self.DISK])
 
+    def tolerance(self, frequencies: np.ndarray) -> np.ndarray:
+        """Relative: the shaft's flexibility (< 1e-7) plus 20 x the eigen-solver's rounding, which this
+        stiff shaft makes large (:func:`eigen_rounding`: 1.2e-6 for the cylindrical mode)."""
+        return 1e-7 + 20 * eigen_rounding(modal.natural_frequencies(self.model()), frequencies)
+
+    def assert_close(self, actual: np.ndarray, expected: np.ndarray) -> None:
+        np.testing.assert_array_less(np.abs(np.asarray(actual) / expected - 1), self.tolerance(expected))
+
     def rigid_body(self):
         area, inertia = section_properties(np.array(self.RADIUS), np.array(0.0))
         shaft = STEEL["density"] * area * self.LENGTH
@@ -217,20 +225,20 @@ class TestRigidDiskRotor:
         c = modal.campbell(self.model(), speeds, 4)
         root = np.sqrt((polar * speeds) ** 2 + 4 * transverse * k_tilt)
         conical = {1: (polar * speeds + root) / (2 * transverse), -1: (-polar * speeds + root) / (2 * transverse)}
-        np.testing.assert_allclose(c.frequency[:, :2], np.sqrt(2 * self.K / mass), rtol=1e-6)
+        self.assert_close(c.frequency[:, :2], np.full((speeds.size, 2), np.sqrt(2 * self.K / mass)))
         for column in (2, 3):
             whirl = c.whirl[-1, column]
             assert np.all(c.whirl[:, column] == whirl)
-            np.testing.assert_allclose(c.frequency[:, column], conical[whirl], rtol=1e-6)
+            self.assert_close(c.frequency[:, column], conical[whirl])
         assert conical[-1][-1] < np.sqrt(2 * self.K / mass) < conical[-1][0]  # the crossing happened
 
     def test_critical_speeds_are_the_analytic_1x_crossings(self):
         mass, transverse, polar, k_tilt = self.rigid_body()
         cs = modal.critical_speeds(self.model(), 50.0)
         cylindrical = np.sqrt(2 * self.K / mass)
-        np.testing.assert_allclose(cs.forward, [cylindrical, np.sqrt(k_tilt / (transverse - polar))], rtol=1e-6)
-        np.testing.assert_allclose(cs.backward, [cylindrical, np.sqrt(k_tilt / (transverse + polar))], rtol=1e-6)
-        np.testing.assert_allclose(cs.damping_ratio, 0.0, atol=1e-6)  # rounding: eps max|lambda|^2 / Omega^2
+        self.assert_close(cs.forward, np.array([cylindrical, np.sqrt(k_tilt / (transverse - polar))]))
+        self.assert_close(cs.backward, np.array([cylindrical, np.sqrt(k_tilt / (transverse + polar))]))
+        np.testing.assert_array_less(np.abs(cs.damping_ratio), self.tolerance(cs.speed))  # undamped: rounding
 
 
 def test_paper_rotor_campbell_tracks_forward_up_and_backward_down():

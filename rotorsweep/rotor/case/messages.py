@@ -88,8 +88,8 @@ def _describe(error: Mapping[str, Any]) -> str:
     loc = _without_member_tags(tuple(error["loc"]))
     path = ".".join(map(str, loc))
     kind = error["type"]
-    if kind == "extra_forbidden":
-        return _unknown_key(loc)
+    if kind == "extra_forbidden":  # the last part is the unknown key itself, whatever its name
+        return _unknown_key(_without_member_tags(tuple(error["loc"][:-1])) + (error["loc"][-1],))
     if kind == "value_error":
         text = str(error["ctx"]["error"])
         return f"{path}: {text}" if path else text
