@@ -14,8 +14,10 @@ import atexit
 import contextlib
 import os
 import signal
+import sys
 import threading
 from collections.abc import Iterator
+from typing import Any
 
 NOTICE = b"rotorsweep: already stopping, finishing the files; kill -9 abandons them\n"
 
@@ -27,6 +29,7 @@ class _State:
     depth = 0  # nesting of held sections
     held = False  # the first signal arrived inside a held section
     dropping = False  # inside ignored(): a signal is dropped, not raised later
+    unraisable = sys.__unraisablehook__  # the hook that reports the other exceptions Python drops
 
 
 def _handle(signum: int, frame: object) -> None:
@@ -52,6 +55,8 @@ def install(*, hold: bool, notify: bool = True) -> None:
         signal.signal(number, _handle)
     signal.signal(signal.SIGXFSZ, signal.SIG_IGN)  # a file-size limit is a write error, not a kill
     _State.installed, _State.notify = True, notify
+    if sys.unraisablehook is not _unraisable:
+        _State.unraisable, sys.unraisablehook = sys.unraisablehook, _unraisable
     if hold:
         _State.depth += 1
     atexit.register(_ignore_at_exit)
@@ -71,6 +76,12 @@ def start() -> None:
         _State.held, _State.depth = False, 0
         raise KeyboardInterrupt
     _State.received, _State.depth = 0, 0
+
+
+def _unraisable(unraisable: Any) -> None:
+    """Report an exception Python dropped, but a KeyboardInterrupt: :func:`raise_lost` raises it again."""
+    if not isinstance(unraisable.exc_value, KeyboardInterrupt):
+        _State.unraisable(unraisable)
 
 
 def raise_lost() -> None:

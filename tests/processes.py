@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import math
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -35,21 +36,28 @@ def delivered(pid: int, signum: int) -> bool:
     return not (_signal_mask(pid, "ShdPnd", signum) or _signal_mask(pid, "SigPnd", signum))
 
 
-def integrating(part: Path) -> Callable[[], bool]:
-    """A condition that holds once the run writing ``part`` (its ``.part`` file) has written an integrated chunk.
+def integrating(part: Path, reference: Path) -> Callable[[], bool]:
+    """A condition that holds once the run writing ``part`` (its ``.part`` file) has a whole integrated chunk.
 
-    The run file stores each series in HDF5 chunks of one integration chunk's samples, written through
-    (no chunk cache): the file grows when the initial sample is written, and again when the first
-    integrated chunk spills into the second HDF5 chunk.  So two growths past the first size seen mean
-    that the integration is under way.
+    ``reference``: a complete file of the same case ended after its first sample.  The run file stores
+    each series in HDF5 chunks of one integration chunk's samples, written through (no chunk cache):
+    the initial sample allocates the first chunk of every series, the first integrated chunk spills
+    into the second, and only the second integrated chunk into the third.  ``reference`` holds the
+    header, one chunk of every series and its closing metadata; ``part`` grows past it and one more
+    chunk of every series only once the second integrated chunk is being appended, the first one whole.
+    (Counting growths cannot tell: setting the file up grows it a dozen times, each seen or not.)
     """
-    sizes: list[int] = []
+    import h5py
+
+    chunks: list[int] = []
+    with h5py.File(reference, "r") as f:
+        f.visititems(lambda _, item: chunks.append(item.dtype.itemsize * math.prod(item.chunks))
+                     if isinstance(item, h5py.Dataset) and item.chunks else None)
+    limit = reference.stat().st_size + sum(chunks)
 
     def condition() -> bool:
         with contextlib.suppress(OSError):
-            size = part.stat().st_size
-            if not sizes or size > sizes[-1]:
-                sizes.append(size)
-        return len(sizes) >= 3
+            return part.stat().st_size > limit
+        return False
 
     return condition

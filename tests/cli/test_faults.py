@@ -12,6 +12,7 @@ import threading
 import weakref
 from http.server import BaseHTTPRequestHandler, HTTPServer
 from pathlib import Path
+from types import SimpleNamespace
 
 import h5py
 import pytest
@@ -22,6 +23,8 @@ from rotors import PAPER_CASE as PAPER
 from rotors import read_csv, runner, tiny_rotor
 from rotorsweep.errors import OutputError, OutputWriteError
 from rotorsweep.files import h5io
+from rotorsweep.rotor.case import load_case
+from rotorsweep.simulation.runup import run_case
 from rotorsweep.studies import executors
 from rotorsweep.studies.study import NOT_STARTED, STUDY_LOCK, study_directory
 from rotorsweep.ui import cli
@@ -30,6 +33,14 @@ TIMEOUT = 180  # s, for any subprocess: one that imports numba can take 10+ s on
 
 
 LONG = ("--set", "run.duration=60", "--set", "run.output_rate=200")  # the paper case for ~9 s: to be stopped
+
+
+@pytest.fixture(scope="module")
+def first_sample(tmp_path_factory) -> Path:
+    """The run of ``LONG`` ended after its first sample, complete (see ``processes.integrating``)."""
+    path = tmp_path_factory.mktemp("reference") / "first.h5"
+    run_case(load_case(PAPER, ["run.output_rate=200", "run.duration=0.005"]), path)
+    return path
 
 
 @pytest.fixture
@@ -167,11 +178,11 @@ def test_a_failed_write_removes_the_partial_file_and_is_never_closed(tmp_path, m
 
 
 @pytest.mark.slow
-def test_a_second_interrupt_does_not_destroy_the_interrupted_file(tmp_path):
+def test_a_second_interrupt_does_not_destroy_the_interrupted_file(tmp_path, first_sample):
     output = tmp_path / "x.h5"
     run = subprocess.Popen(command("run", PAPER, *LONG, "-o", output, "--json"), stdout=subprocess.PIPE,
                            stderr=subprocess.PIPE, text=True)
-    wait_for(integrating(tmp_path / "x.h5.part"), "the run to integrate", TIMEOUT)
+    wait_for(integrating(tmp_path / "x.h5.part", first_sample), "the run to integrate", TIMEOUT)
     run.send_signal(signal.SIGINT)
     wait_for(lambda: delivered(run.pid, signal.SIGINT), "the first SIGINT to reach the run", TIMEOUT)
     run.send_signal(signal.SIGINT)  # a second one, not merged into the first
@@ -203,11 +214,10 @@ def test_sigterm_while_starting_up_stops_with_a_message(tmp_path):
 
 def test_an_interrupt_lost_in_a_weakref_callback_still_stops_the_run(tmp_path, monkeypatch):
     """Python drops an exception raised inside a weakref callback (h5py runs many), printing "Exception
-    ignored": the KeyboardInterrupt of a SIGINT handled there is raised again after the chunk."""
+    ignored": the KeyboardInterrupt of a SIGINT handled there is raised again after the chunk, unreported."""
     from rotorsweep import interrupts
     from rotorsweep.files import results
     from rotorsweep.rotor.case import case_from_dict
-    from rotorsweep.simulation.runup import run_case
 
     for name, value in (("installed", True), ("received", 0), ("depth", 0), ("notify", False)):
         monkeypatch.setattr(interrupts._State, name, value)
@@ -227,6 +237,11 @@ def test_an_interrupt_lost_in_a_weakref_callback_still_stops_the_run(tmp_path, m
         run_case(case_from_dict(tiny_rotor(duration=2.0, chunk=0.25)), tmp_path / "x.h5")
     assert dropped == [KeyboardInterrupt] and len(appends) == 2
     assert outcome(tmp_path / "x.h5") == "interrupted"
+    reported = []  # the CLI's hook for dropped exceptions keeps quiet about the interrupt, and only about it
+    monkeypatch.setattr(interrupts._State, "unraisable", reported.append)
+    for lost in (KeyboardInterrupt(), OSError("a failed write")):
+        interrupts._unraisable(SimpleNamespace(exc_value=lost))
+    assert [type(r.exc_value) for r in reported] == [OSError]
 
 
 def test_an_interrupt_before_the_integration_leaves_the_previous_file(case_file, tmp_path, monkeypatch):
@@ -246,12 +261,12 @@ def test_an_interrupt_before_the_integration_leaves_the_previous_file(case_file,
 
 
 @pytest.mark.slow
-def test_an_interrupted_sweep_marks_the_points_not_run_as_interrupted(tmp_path):
+def test_an_interrupted_sweep_marks_the_points_not_run_as_interrupted(tmp_path, first_sample):
     out = tmp_path / "out"
     durations = "run.duration=60,0.2,0.3"
     study = subprocess.Popen(command("sweep", PAPER, *LONG, "--vary", durations, "-o", out, "--jobs", "1"),
                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
-    wait_for(integrating(out / "run.duration=60.h5.part"), "the first point to integrate", TIMEOUT)
+    wait_for(integrating(out / "run.duration=60.h5.part", first_sample), "the first point to integrate", TIMEOUT)
     os.killpg(study.pid, signal.SIGINT)  # Ctrl-C: the whole foreground group
     stdout, stderr = study.communicate(timeout=TIMEOUT)
     assert study.returncode == cli.EXIT_INTERRUPTED, stderr

@@ -19,7 +19,7 @@ from typer.testing import CliRunner
 
 from rotors import PAPER_CASE as PAPER
 from rotorsweep.analysis.transient import RunupProblem
-from rotorsweep.rotor.case import case_from_dict
+from rotorsweep.rotor.case import case_from_dict, load_case
 from rotorsweep.rotor.model import build_model
 from rotorsweep.simulation.runup import run_case
 from rotorsweep.ui import cli
@@ -131,13 +131,13 @@ def test_cli_bad_input_exits_2_without_file_or_traceback(tmp_path, jeffcott):
 
 
 @pytest.mark.slow
-def test_sigint_leaves_a_complete_interrupted_file(tmp_path, jeffcott):
+def test_sigint_leaves_a_complete_interrupted_file(tmp_path):
     """SIGINT to a running `rotorsweep run` (60 s paper case): exit 130, a readable file, outcome interrupted."""
-    # warm numba's on-disk cache, so that the subprocess integrates (not compiles) when the signal comes
-    run_case(case_from_dict(small_case(jeffcott, duration=0.1)), tmp_path / "warm.h5")
+    first_sample = tmp_path / "first.h5"  # the same run ended after its first sample (warms numba's cache too)
+    run_case(load_case(PAPER, ["run.duration=0.0005"]), first_sample)
     out = tmp_path / "long.h5"
     part = out.with_name(out.name + ".part")
-    integrating_now = integrating(part)
+    integrating_now = integrating(part, first_sample)
     proc = subprocess.Popen(
         [*rotorsweep_command(), "run", str(PAPER), "-o", str(out), "--quiet", "--set", "run.duration=60"],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
