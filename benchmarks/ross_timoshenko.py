@@ -86,8 +86,8 @@ def main() -> None:
     ross = ross_child(__file__, "--ross-json", spec, args.ross_python, ROOT / "benchmarks")
     for k, speed in enumerate(SPEEDS):
         print(f"\nDamped natural frequencies at {speed:.1f} rad/s ({speed * 60 / (2 * math.pi):.0f} rev/min), rad/s")
-        print(f"{'#':>2} {'Timoshenko':>12} {f'ROSS {ross['version']}':>12} {'rel. diff':>10} {'Euler-B.':>12} "
-              f"{'EB / Timo.':>10}")
+        label = "ROSS " + ross["version"]
+        print(f"{'#':>2} {'Timoshenko':>12} {label:>12} {'rel. diff':>10} {'Euler-B.':>12} {'EB / Timo.':>10}")
         for i, (t, r, e) in enumerate(zip(ours["timoshenko"][k], ross["wd"][k], ours["euler-bernoulli"][k])):
             print(f"{i + 1:>2} {t:>12.3f} {r:>12.3f} {t / r - 1:>10.2e} {e:>12.3f} {e / t - 1:>10.2e}")
 

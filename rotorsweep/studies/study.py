@@ -252,12 +252,6 @@ def row_from_run(run: RunFile) -> Row:
     )
 
 
-def stop_if_interrupted(*_: object, **__: object) -> None:
-    """A run's progress callback (once per chunk): raise KeyboardInterrupt if an interrupt came and was lost."""
-    if interrupts.requested():
-        raise KeyboardInterrupt
-
-
 def run_point(case_toml: str, output: str, force: bool = False) -> Row:
     """Run one point's case (TOML) into ``output`` and return its row; never raises.
 
@@ -268,7 +262,7 @@ def run_point(case_toml: str, output: str, force: bool = False) -> Row:
         case = case_from_dict(tomllib.loads(case_toml))
         plan = plan_run(case)
         guards.check_run_effort(case, plan, force)
-        run_case(case, output, stop_if_interrupted, plan)
+        run_case(case, output, plan=plan)  # an interrupt, even one Python lost, stops it at its next chunk
         return row_from_run(read_run(output))
     except KeyboardInterrupt:
         return interrupted_row(Path(output))

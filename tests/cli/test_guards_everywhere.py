@@ -131,7 +131,9 @@ def test_a_lost_interrupt_still_stops_a_point_at_its_next_chunk(tiny, tmp_path, 
     from rotorsweep.rotor.case import case_to_toml, load_case
     from rotorsweep.studies.study import run_point
 
-    monkeypatch.setattr(interrupts, "requested", lambda: True)
+    monkeypatch.setattr(interrupts._State, "installed", True)  # the CLI's handler caught a SIGINT ...
+    monkeypatch.setattr(interrupts._State, "received", 2)  # ... whose KeyboardInterrupt Python dropped
+    monkeypatch.setattr(interrupts._State, "depth", 0)
     row = run_point(case_to_toml(load_case(tiny)), str(tmp_path / "p.h5"))
     assert row.outcome == "interrupted"
     with h5py.File(tmp_path / "p.h5", "r") as f:

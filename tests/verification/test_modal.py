@@ -30,6 +30,13 @@ def paper():
     return build_model(load_case(PAPER))
 
 
+def eigen_rounding(every: np.ndarray, frequencies: np.ndarray) -> np.ndarray:
+    """How far rounding may move two computed ``frequencies`` (rad/s) apart, relative: a backward-stable
+    symmetric eigen-solver errs by about ``eps w_max^2`` in ``w^2`` (``w_max``: the largest of ``every``),
+    so ``eps w_max^2 / (2 w^2)`` in ``w`` for each of the two."""
+    return np.finfo(float).eps * np.max(every) ** 2 / np.asarray(frequencies) ** 2
+
+
 def pairs(frequencies: np.ndarray) -> np.ndarray:
     """One value of each (equal) pair of lateral frequencies."""
     return frequencies[::2]
@@ -54,7 +61,9 @@ def rayleigh_pinned(n: np.ndarray, length: float, outer: float, inner: float = 0
 def test_free_free_beam_matches_euler_bernoulli():
     """Zero-stiffness bearings: 4 rigid-body zeros, then (beta L)^2 sqrt(EI / rho A) / L^2 in pairs.
 
-    r/L = 1e-3 keeps the rotary inertia the model includes below 1e-5 of the frequencies.
+    r/L = 1e-3 keeps the rotary inertia the model includes below 1e-5 of the frequencies.  Each pair is
+    one double eigenvalue, apart only by the eigen-solver's rounding (2.5e-10 relative for the first
+    here, as :func:`eigen_rounding` bounds it): allowed 20 x that.
     """
     radius = 1e-3
     w = modal.natural_frequencies(rotor(elements=20, radius=radius))
@@ -62,7 +71,7 @@ def test_free_free_beam_matches_euler_bernoulli():
     exact = FREE_FREE_BETA_L**2 * np.sqrt(STEEL["youngs_modulus"] * inertia / (STEEL["density"] * area))
     assert np.all(w[:4] < 1e-5 * w[4])
     np.testing.assert_allclose(w[4:10:2], exact, rtol=1e-3)
-    np.testing.assert_allclose(w[5:10:2], w[4:10:2], rtol=1e-10)
+    assert np.all(np.abs(w[5:10:2] / w[4:10:2] - 1) <= 20 * eigen_rounding(w, w[4:10:2]))
 
 
 def test_pinned_pinned_shaft_matches_rayleigh_beam():
@@ -81,9 +90,12 @@ def test_hollow_shaft_frequency_follows_sqrt_i_over_a():
 
 
 def test_two_identical_sections_equal_the_uniform_shaft():
+    """The same matrices up to rounding: the frequencies agree to 20 x the eigen-solver's rounding
+    (:func:`eigen_rounding`, 1e-10 relative for the first pair)."""
     half = {"length": 0.5, "radius": 0.02, "elements": 5}
     stepped = modal.natural_frequencies(rotor(k=1e6, shaft={"section": [half, half]}))
-    np.testing.assert_allclose(stepped[:12], modal.natural_frequencies(rotor(k=1e6))[:12], rtol=1e-10)
+    uniform = modal.natural_frequencies(rotor(k=1e6))
+    assert np.all(np.abs(stepped[:12] / uniform[:12] - 1) <= 20 * eigen_rounding(uniform, uniform[:12]))
 
 
 def test_rigid_shaft_on_soft_springs():
@@ -190,6 +202,14 @@ class TestRigidDiskRotor:
         stiff = {"density": STEEL["density"], "youngs_modulus": 2e15}
         return rotor(elements=2, length=self.LENGTH, radius=self.RADIUS, k=self.K, material=stiff, disk=[self.DISK])
 
+    def tolerance(self, frequencies: np.ndarray) -> np.ndarray:
+        """Relative: the shaft's flexibility (< 1e-7) plus 20 x the eigen-solver's rounding, which this
+        stiff shaft makes large (:func:`eigen_rounding`: 1.2e-6 for the cylindrical mode)."""
+        return 1e-7 + 20 * eigen_rounding(modal.natural_frequencies(self.model()), frequencies)
+
+    def assert_close(self, actual: np.ndarray, expected: np.ndarray) -> None:
+        np.testing.assert_array_less(np.abs(np.asarray(actual) / expected - 1), self.tolerance(expected))
+
     def rigid_body(self):
         area, inertia = section_properties(np.array(self.RADIUS), np.array(0.0))
         shaft = STEEL["density"] * area * self.LENGTH
@@ -205,20 +225,20 @@ class TestRigidDiskRotor:
         c = modal.campbell(self.model(), speeds, 4)
         root = np.sqrt((polar * speeds) ** 2 + 4 * transverse * k_tilt)
         conical = {1: (polar * speeds + root) / (2 * transverse), -1: (-polar * speeds + root) / (2 * transverse)}
-        np.testing.assert_allclose(c.frequency[:, :2], np.sqrt(2 * self.K / mass), rtol=1e-6)
+        self.assert_close(c.frequency[:, :2], np.full((speeds.size, 2), np.sqrt(2 * self.K / mass)))
         for column in (2, 3):
             whirl = c.whirl[-1, column]
             assert np.all(c.whirl[:, column] == whirl)
-            np.testing.assert_allclose(c.frequency[:, column], conical[whirl], rtol=1e-6)
+            self.assert_close(c.frequency[:, column], conical[whirl])
         assert conical[-1][-1] < np.sqrt(2 * self.K / mass) < conical[-1][0]  # the crossing happened
 
     def test_critical_speeds_are_the_analytic_1x_crossings(self):
         mass, transverse, polar, k_tilt = self.rigid_body()
         cs = modal.critical_speeds(self.model(), 50.0)
         cylindrical = np.sqrt(2 * self.K / mass)
-        np.testing.assert_allclose(cs.forward, [cylindrical, np.sqrt(k_tilt / (transverse - polar))], rtol=1e-6)
-        np.testing.assert_allclose(cs.backward, [cylindrical, np.sqrt(k_tilt / (transverse + polar))], rtol=1e-6)
-        np.testing.assert_allclose(cs.damping_ratio, 0.0, atol=1e-6)  # rounding: eps max|lambda|^2 / Omega^2
+        self.assert_close(cs.forward, np.array([cylindrical, np.sqrt(k_tilt / (transverse - polar))]))
+        self.assert_close(cs.backward, np.array([cylindrical, np.sqrt(k_tilt / (transverse + polar))]))
+        np.testing.assert_array_less(np.abs(cs.damping_ratio), self.tolerance(cs.speed))  # undamped: rounding
 
 
 def test_paper_rotor_campbell_tracks_forward_up_and_backward_down():
