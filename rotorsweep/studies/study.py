@@ -27,7 +27,6 @@ from typing import Any, Protocol
 import h5py
 import numpy as np
 
-from .. import interrupts
 from ..errors import CaseError, InputError, TooLong
 from ..files.h5io import dataset, exclusive
 from ..files.results import RunFile, read_run
