@@ -27,22 +27,25 @@ SPEEDS = (0.0, 4000.0 * 2.0 * math.pi / 60.0)  # rad/s: at rest and 4000 rev/min
 
 
 def ross_figures(spec: dict) -> dict:
-    """The rotor in ROSS (runs in the ROSS venv): damped natural frequencies at each of ``SPEEDS``."""
+    """The rotor in ROSS (runs in the ROSS venv): damped natural frequencies at each of ``SPEEDS``, with each of
+    ROSS's shear coefficients."""
     import ross as rs
 
     material = rs.Material(name="steel", rho=spec["density"], E=spec["youngs_modulus"], Poisson=spec["poisson_ratio"])
     length = spec["length"] / spec["elements"]
-    shaft = [rs.ShaftElement(L=length, idl=0.0, odl=2 * spec["radius"], material=material, shear_effects=True,
-                             rotary_inertia=True, gyroscopic=True, shear_method_calc="hutchinson")
-             for _ in range(spec["elements"])]
     disks = [rs.DiskElement(n=d["node"], m=d["mass"], Id=d["diametral_inertia"], Ip=d["polar_inertia"])
              for d in spec["disks"]]
     bearings = [rs.BearingElement(n=b["node"], kxx=b["kxx"], kyy=b["kyy"], cxx=b["cxx"], cyy=b["cyy"])
                 for b in spec["bearings"]]
-    rotor = rs.Rotor(shaft, disks, bearings)
-    return {"version": rs.__version__,
-            "wd": [[float(w) for w in rotor.run_modal(speed, num_modes=2 * MODES, sparse=False).wd[:MODES]]
-                   for speed in SPEEDS]}
+    figures = {"version": rs.__version__}
+    for method in ("hutchinson", "cowper"):
+        shaft = [rs.ShaftElement(L=length, idl=0.0, odl=2 * spec["radius"], material=material, shear_effects=True,
+                                 rotary_inertia=True, gyroscopic=True, shear_method_calc=method)
+                 for _ in range(spec["elements"])]
+        rotor = rs.Rotor(shaft, disks, bearings)
+        figures[method] = [[float(w) for w in rotor.run_modal(speed, num_modes=2 * MODES, sparse=False).wd[:MODES]]
+                           for speed in SPEEDS]
+    return figures
 
 
 def rotorsweep_figures() -> tuple[dict, dict]:
@@ -84,12 +87,15 @@ def main() -> None:
         return
     spec, ours = rotorsweep_figures()
     ross = ross_child(__file__, "--ross-json", spec, args.ross_python, ROOT / "benchmarks")
+    print(f"ROSS {ross['version']}; rotorsweep's shear coefficient is Hutchinson's (docs/model.md, sect. 13)")
     for k, speed in enumerate(SPEEDS):
         print(f"\nDamped natural frequencies at {speed:.1f} rad/s ({speed * 60 / (2 * math.pi):.0f} rev/min), rad/s")
-        label = "ROSS " + ross["version"]
-        print(f"{'#':>2} {'Timoshenko':>12} {label:>12} {'rel. diff':>10} {'Euler-B.':>12} {'EB / Timo.':>10}")
-        for i, (t, r, e) in enumerate(zip(ours["timoshenko"][k], ross["wd"][k], ours["euler-bernoulli"][k])):
-            print(f"{i + 1:>2} {t:>12.3f} {r:>12.3f} {t / r - 1:>10.2e} {e:>12.3f} {e / t - 1:>10.2e}")
+        print(f"{'#':>2} {'Timoshenko':>11} {'ROSS Hutch.':>11} {'diff':>9} {'ROSS Cowper':>11} {'diff':>9} "
+              f"{'Euler-B.':>11} {'EB / Timo.':>10}")
+        rows = zip(ours["timoshenko"][k], ross["hutchinson"][k], ross["cowper"][k], ours["euler-bernoulli"][k])
+        for i, (t, h, c, e) in enumerate(rows):
+            print(f"{i + 1:>2} {t:>11.3f} {h:>11.3f} {t / h - 1:>9.2e} {c:>11.3f} {t / c - 1:>9.2e} "
+                  f"{e:>11.3f} {e / t - 1:>10.2e}")
 
 
 if __name__ == "__main__":
