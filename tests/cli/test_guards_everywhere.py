@@ -153,7 +153,7 @@ def test_jobs_are_checked_before_the_directory_is_made(tiny, tmp_path):
 def test_a_boundary_critical_that_does_not_exist_is_refused(tiny, tmp_path):
     result = invoke("boundary", tiny, "--critical", "99", "--vary", "unbalance.0.mass=1e-3", "--search",
                     "drive.acceleration=10:100", "-o", tmp_path / "b")
-    one_error_line(result, cli.EXIT_INVALID, "--critical 99", "forward critical speeds")
+    one_error_line(result, cli.EXIT_INVALID, "--critical 99", "critical speeds")
 
 
 # --- 2. outputs: a regular file or a new name ----------------------------------------------------

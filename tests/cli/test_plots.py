@@ -138,8 +138,8 @@ def test_spin_plot_shows_angle_speed_criticals_and_capture(files, tmp_path):
     captured = tmp_path / "captured.h5"
     shutil.copy(files["run"], captured)
     with h5py.File(captured, "a") as f:
-        del f["critical_speeds/forward"]
-        f["critical_speeds"].create_dataset("forward", data=[20.0, 166.18])
+        del f["critical_speeds/judged"]
+        f["critical_speeds"].create_dataset("judged", data=[20.0, 166.18])
         f["verdict"].attrs["captured_index"] = 1
         f["verdict"].attrs["captured_speed"] = 20.0
     time, angle, speed = read(captured, "time", "spin/angle", "spin/speed")

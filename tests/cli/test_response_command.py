@@ -66,7 +66,7 @@ def test_cli_json_has_every_key(tmp_path, jeffcott):
     assert {"index", "speed", "peak_speed", "peak_amplitude", "peak_node", "amplification_factor",
             "separation_margin", "resistive_torque_peak", "pass_torque"} <= set(critical)
     assert critical["index"] == 1 and critical["peak_node"] == 2
-    assert set(data["prediction"]) == {"outcome", "captured_index", "captured_speed"}
+    assert set(data["prediction"]) == {"outcome", "captured_index", "captured_speed", "model"}
     assert out.is_file()
 
 

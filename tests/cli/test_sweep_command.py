@@ -69,7 +69,7 @@ def test_missing_dask_names_the_extra(monkeypatch):
 
 
 def test_a_point_that_raises_becomes_a_failed_row(monkeypatch, tmp_path):
-    def broken(case, output, *rest):
+    def broken(case, output, *rest, **named):
         raise RuntimeError("disk full")
 
     monkeypatch.setattr(study, "run_case", broken)
