@@ -17,7 +17,7 @@ import argparse
 import math
 from pathlib import Path
 
-from common import ross_child
+from common import ross_child, rotor_spec
 
 ROOT = Path(__file__).resolve().parents[1]
 STUBBY = ROOT / "cases" / "stubby_rotor.toml"
@@ -58,13 +58,9 @@ def rotorsweep_figures() -> tuple[dict, dict]:
     data.pop("unbalance")
     case = case_from_dict(data)
     spec = {
-        "length": case.shaft.length, "radius": case.shaft.radius, "elements": case.shaft.elements,
-        "density": case.material.density, "youngs_modulus": case.material.youngs_modulus,
-        "poisson_ratio": case.material.resolved_poisson_ratio(),
+        **rotor_spec(case), "poisson_ratio": case.material.resolved_poisson_ratio(),
         "disks": [{"node": d.node - 1, "mass": d.mass, "polar_inertia": d.polar_inertia,
                    "diametral_inertia": d.diametral_inertia} for d in case.disk],
-        "bearings": [{"node": b.node - 1, "kxx": b.kxx, "kyy": b.kyy, "cxx": b.cxx, "cyy": b.cyy}
-                     for b in case.bearing],
     }
     figures = {}
     for beam in ("timoshenko", "euler-bernoulli"):
