@@ -16,10 +16,12 @@ basis ``Phi`` the Galerkin answer is ``Phi (Phi' Z Phi)^-1 Phi' Omega^2 F``.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from ..rotor.fem import U, V, dof, nodal
-from ..rotor.model import RotorModel, interpolation_weights
+from ..rotor.model import RotorModel, interpolation_weights, spin_generator
 
 
 def unbalance_vector(model: RotorModel) -> np.ndarray:
@@ -179,3 +181,28 @@ def response_function(model: RotorModel, basis: np.ndarray | None = None):
         return w[:, None] ** 2 * (x if basis is None else x @ basis.T)
 
     return response
+
+
+def resistive_torque(model: RotorModel, speeds: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """``T_res = W/2 X^H C X + 1/2 Im(X^H K_skew X)`` (N m) of the steady whirls ``x`` (n_speeds, n_dofs) m.
+
+    ``C`` holds the bearings and the stationary shaft damping; the rotating damping ``C_r`` takes
+    ``W/2 (X + iJX)^H C_r (X + iJX)``: only the backward part ``(X + iJX)/2`` of the orbit moves in the
+    rotating frame (docs/model.md, sect. 14), so a circular forward whirl costs it nothing.
+    """
+    speeds = np.asarray(speeds, dtype=float)
+    if model.rotating_damping is not None:
+        rotating = model.rotating_damping
+        relative = x + 1j * x @ spin_generator(model.n_dofs).T  # X + i J X: twice the backward part
+        fixed = resistive_torque(replace(model, damping=model.damping - rotating, rotating_damping=None), speeds, x)
+        return fixed + 0.5 * speeds * np.einsum("si,ij,sj->s", np.conj(relative), rotating, relative).real
+    if model.bearings.tabulated:  # the bearing coefficients at each speed
+        stiffness, damping = model.stiffness_and_damping_at(speeds)
+        skew = 0.5 * (stiffness - np.swapaxes(stiffness, 1, 2))
+        damped = np.einsum("si,sij,sj->s", np.conj(x), damping, x).real
+        circulatory = np.einsum("si,sij,sj->s", np.conj(x), skew, x).imag
+        return 0.5 * speeds * damped + 0.5 * circulatory
+    skew = 0.5 * (model.stiffness - model.stiffness.T)
+    damped = np.einsum("si,ij,sj->s", np.conj(x), model.damping, x).real
+    circulatory = np.einsum("si,ij,sj->s", np.conj(x), skew, x).imag
+    return 0.5 * speeds * damped + 0.5 * circulatory

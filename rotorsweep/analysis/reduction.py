@@ -28,9 +28,9 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
-from ..rotor.fem import U, V, nodal
+from ..rotor.fem import U, V, dof, nodal
 from ..rotor.model import RotorModel
-from .harmonic import translation_axes, unit_response
+from .harmonic import resistive_torque, translation_axes, unit_response
 
 PAIR_TOLERANCE = 1e-6  # natural frequencies closer than this (relative) are one degenerate pair
 TABLE_POINTS = 201  # speeds of the residual table (linear interpolation)
@@ -96,15 +96,53 @@ def with_bearing_states(model: RotorModel, basis: np.ndarray, tolerance: float =
     span = basis
     for k in stiffness:
         w2, vectors = scipy.linalg.eigh(0.5 * (k + k.T), mass)
-        extra = vectors[:, w2 <= top * (1.0 + PAIR_TOLERANCE)]
-        extra = extra - span @ (span.T @ mass @ extra)  # the part the span does not hold
-        gram, rotation = scipy.linalg.eigh(extra.T @ mass @ extra)
-        keep = gram > tolerance**2
-        span = np.hstack([span, extra @ (rotation[:, keep] / np.sqrt(gram[keep]))])  # mass-orthonormal
+        span = _with_directions(span, vectors[:, w2 <= top * (1.0 + PAIR_TOLERANCE)], mass, tolerance)
+    return _ritz(basis, span, k_rest)
+
+
+def _with_directions(span: np.ndarray, extra: np.ndarray, mass: np.ndarray, tolerance: float) -> np.ndarray:
+    """The mass-orthonormal ``span`` with the parts of the columns of ``extra`` it does not hold, above
+    ``tolerance`` of mass norm (relative to a unit mode), appended mass-orthonormal."""
+    extra = extra - span @ (span.T @ mass @ extra)  # the part the span does not hold
+    gram, rotation = scipy.linalg.eigh(extra.T @ mass @ extra)
+    keep = gram > tolerance**2
+    return np.hstack([span, extra @ (rotation[:, keep] / np.sqrt(gram[keep]))])  # mass-orthonormal
+
+
+def _ritz(basis: np.ndarray, span: np.ndarray, stiffness: np.ndarray) -> np.ndarray:
+    """``span`` (enriching ``basis``) as its Ritz vectors at rest, mass-normalised and ascending; ``basis``
+    itself if nothing was added."""
     if span.shape[1] == basis.shape[1]:
         return basis
-    _, ritz = scipy.linalg.eigh(span.T @ (0.5 * (k_rest + k_rest.T)) @ span)
+    _, ritz = scipy.linalg.eigh(span.T @ (0.5 * (stiffness + stiffness.T)) @ span)
     return span @ ritz
+
+
+def with_bearing_attachments(model: RotorModel, basis: np.ndarray) -> np.ndarray:
+    """``basis`` enriched by the static deflections under unit forces at the bearings' u and v (attachment
+    modes), as Ritz vectors: what carries the local bending at heavy dampers, whose dissipation the
+    undamped modes at rest miss (a 0.6 m shaft on 8.5e3 N s/m dampers: its Galerkin T_res was 10 % of
+    the full model's on 6 modes, 99.994 % with these 4 vectors).  Their Ritz frequencies lie far above
+    the modes', so a heavily damped one makes the system stiff (``plan.STIFF_RATIO``)."""
+    nodes = model.bearings.node
+    unit = np.zeros((model.n_dofs, 2 * nodes.size))
+    unit[dof(nodes, U), 2 * np.arange(nodes.size)] = 1.0
+    unit[dof(nodes, V), 2 * np.arange(nodes.size) + 1] = 1.0
+    stiffness = model.stiffness
+    attachments = np.linalg.solve(0.5 * (stiffness + stiffness.T), unit)
+    mass = model.linear_mass()
+    attachments = attachments / np.sqrt(np.einsum("ij,ik,kj->j", attachments, mass, attachments))  # unit modes
+    return _ritz(basis, _with_directions(basis, attachments, mass, DEPENDENT), stiffness)
+
+
+def dissipation_error(model: RotorModel, basis: np.ndarray, speeds: np.ndarray, full: np.ndarray) -> float:
+    """The largest ``|T_res|`` error (N m) at ``speeds`` (rad/s) of the steady whirl on the kept modes alone,
+    relative to the full model's largest: the resistance a run's spin equation feels, which the residual
+    correction does not add to.  ``full`` is the full model's ``unit_response`` at ``speeds``."""
+    w2 = np.asarray(speeds, dtype=float)[:, None] ** 2
+    exact = resistive_torque(model, speeds, w2 * full)
+    kept = resistive_torque(model, speeds, w2 * unit_response(model, speeds, basis))
+    return float(np.abs(kept - exact).max() / np.abs(exact).max())
 
 
 @dataclass(frozen=True)
@@ -208,7 +246,11 @@ def complete_basis(
 
     Completeness: ``completeness_error`` at ``check_speeds`` over the run's range ``[low, high]``
     (rad/s), ``static_error`` and, under gravity, ``sag_error`` of the static deflection ``sag``
-    at most ``tolerance``.  Modes are added a whole pair at a time.
+    at most ``tolerance``.  Modes are added a whole pair at a time.  Then the resistance: where the
+    kept modes' steady ``T_res`` misses the full model's by more than ``tolerance`` of its largest
+    (:func:`dissipation_error`: heavy dampers, whose local bending the modes at rest do not carry), the
+    bearings' attachment modes are added (:func:`with_bearing_attachments`), so that the spin equation
+    feels the resistance the rotor has.
     A rotor free to move as a rigid body (no bearing stiffness) has no static deflection: its
     table starts just above rest and the static check is skipped.  Without unbalance there is no
     unbalance response to complete.
@@ -231,5 +273,10 @@ def complete_basis(
         if sag is not None:
             static_miss = max(static_miss, sag_error(model, basis, sag))
         if max(error, static_miss) <= tolerance or count == frequencies.size:
-            return ReducedBasis(basis, residual, error)
+            break
         count = whole_pairs(frequencies, count + 1)
+    if unbalanced and held and dissipation_error(model, basis, checks, full_checks) > tolerance:
+        basis = with_bearing_attachments(model, basis)
+        residual = residual_response(model, basis, low, high, full_table)
+        error = float(completeness_error(model, basis, residual, checks, full_checks).max())
+    return ReducedBasis(basis, residual, error)

@@ -14,9 +14,12 @@ import numpy as np
 import pytest
 
 from rotorsweep.analysis import modal
+from rotorsweep.analysis.harmonic import resistive_torque, unit_response
+from rotorsweep.analysis.reduction import modal_basis
 from rotorsweep.analysis.response import nonlinear_resonance, refine_maximum, resistive_torque_function
 from rotorsweep.rotor.case import case_from_dict
 from rotorsweep.rotor.model import build_model
+from rotorsweep.simulation.plan import plan_run
 
 
 def damped_shaft(k: float, c: float) -> dict:
@@ -52,3 +55,23 @@ def test_the_branch_resistive_torque_is_the_full_models(k, c):
     assert branch.pass_torque == pytest.approx(linear, rel=1e-2)
     kept_only = branch.branch.resistive_torque.max()
     assert abs(kept_only / linear - 1) > 0.05  # the dropped modes' share is what closes the gap
+
+
+@pytest.mark.parametrize(("k", "c"), [(1e6, 8.5e3), (1e7, 8.5e3)])
+def test_the_run_feels_the_full_models_resistance(k, c):
+    """A run's spin equation feels the T_res of the steady whirl on its kept modes.  The modes at rest alone
+    miss the dampers' dissipation (19 % and 90 % of the peak here); with the attachment modes that the
+    completeness check on the resistance adds, the run's basis gives the full model's within 1e-4."""
+    data = damped_shaft(k, c)
+    data.update(drive={"kind": "torque", "torque": 1e-3}, run={"duration": 0.05})
+    plan = plan_run(case_from_dict(data))
+    model, basis = plan.model, plan.formulation.dynamics.basis
+    critical = float(modal.critical_speeds(model, 800.0).forward[0])
+    w = np.linspace(0.9 * critical, 1.1 * critical, 4001)
+    exact = resistive_torque(model, w, w[:, None] ** 2 * unit_response(model, w))
+    kept = resistive_torque(model, w, w[:, None] ** 2 * unit_response(model, w, basis))
+    assert np.abs(kept - exact).max() < 1e-4 * exact.max()
+    at_rest = modal_basis(model, 5.0 * critical)  # the undamped modes at rest up to 5 x the critical
+    alone = resistive_torque(model, w, w[:, None] ** 2 * unit_response(model, w, at_rest))
+    assert np.abs(alone - exact).max() > 0.1 * exact.max()
+

@@ -37,8 +37,8 @@ def ratio(plan) -> float:
 def test_auto_integrates_a_stiff_reduced_system_with_radau_and_the_shipped_cases_explicitly():
     stiff = plan_run(case_from_dict(stiff_shaft(duration=0.05)))
     assert stiff.formulation.integrator == "Radau" and ratio(stiff) > 5 * STIFF_RATIO
-    assert plan_run(case_from_dict(stiff_shaft(duration=0.05, completeness_tolerance=0.01))).formulation.integrator \
-        == "DOP853"  # its default 6 modes: ratio 1.6
+    default = plan_run(case_from_dict(stiff_shaft(duration=0.05, completeness_tolerance=0.01)))
+    assert default.formulation.integrator == "Radau"  # its 6 modes and the 4 attachment modes at the dampers
     for path in (PAPER_CASE, PAPER_CASE.parent / "fluid_film_bearings.toml"):
         for duration in ("run.duration=0.1", "run.duration=30"):  # a short run keeps modes far above its speeds
             plan = plan_run(load_case(path, [duration]))
