@@ -85,7 +85,8 @@ def test_constant_speed_run_between_the_peaks_is_the_full_response_at_every_node
 
     Every node's fitted 1X orbit within 0.5 % of the largest of the full FE harmonic response, and
     each bearing's 1X force within 0.5 % of the largest of ``-(K_b + i W C_b) X_b``.  The kept modes
-    alone miss by more than 1 % at this speed.
+    alone (with the dampers' attachment modes, which the resistance check adds here) miss by 0.5 % at
+    this speed, 200 times the corrected error.
     """
     speed = 650.0
     case = flexible(elements=4, damping=200.0, kyy=kyy, angle=0.5, disk=False,
@@ -114,4 +115,4 @@ def test_constant_speed_run_between_the_peaks_is_the_full_response_at_every_node
     print(f"measured: 650 rad/s kyy={kyy:g}, {int(res.attrs['modes_kept'])} modes: orbit error {orbit_error:.1e}, "
           f"bearing force error {force_error:.1e}, kept modes alone {kept_error:.1e}")
     assert orbit_error < 5e-3 and force_error < 5e-3
-    assert kept_error > 1e-2
+    assert kept_error > 1e-3 and kept_error > 20 * orbit_error
