@@ -17,7 +17,7 @@ from rotorsweep.simulation import guards
 from rotorsweep.text import printable
 from rotorsweep.ui import cli
 
-TIMEOUT = 120  # s: a deadline for a subprocess, not a measured time
+TIMEOUT = 180  # s: a deadline for a subprocess on a loaded machine, not a measured time
 CONTROLLED = PAPER.parent / "paper_controlled.toml"
 INDUCTION = PAPER.parent / "paper_induction.toml"
 
@@ -103,9 +103,15 @@ def test_study_points_are_checked_for_disk_together(tmp_path, monkeypatch):
 @pytest.mark.slow
 def test_an_interrupt_to_the_sweep_alone_reaches_its_running_points(tmp_path):
     """SIGTERM to the sweep process only (not its group): the long point stops at its next chunk."""
+    from rotorsweep.rotor.case import case_from_dict
+    from rotorsweep.simulation.runup import run_case
+
+    # compile numba's kernels into its on-disk cache here: on a fresh machine two workers compiling them
+    # at once, beside the other tests, can take longer than the deadline
+    run_case(case_from_dict(tiny_rotor(duration=0.01)), tmp_path / "warm.h5")
     out = tmp_path / "out"
-    study = subprocess.Popen(command("sweep", PAPER, "--set", "run.output_rate=200", "--vary",
-                                     "run.duration=0.3,600", "-j", "2", "-o", out),
+    study = subprocess.Popen(command("sweep", PAPER, "--set", "run.output_rate=200", "--vary",  # --force: the
+                                     "run.duration=0.3,600", "-j", "2", "-o", out, "--force"),  # steps guard refuses 600 s
                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
     try:
         part = out / "run.duration=600.h5.part"
