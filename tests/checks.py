@@ -141,3 +141,10 @@ def conservation_drift(dynamics, equations, duration=1.0):
     kinetic, potential = dynamics.energies(q, qd)
     energy = kinetic + potential
     return np.max(np.abs(energy - energy[0])) / np.max(potential)
+
+
+def ledger_error(energy: dict) -> float:
+    """Largest ``|(T + U) - (T + U)_0 - (W_drive - W_load - W_diss)|`` (J) of a run's energy series: the ledger's gap."""
+    stored = energy["kinetic"] + energy["potential"] - energy["kinetic"][0] - energy["potential"][0]
+    supplied = energy["drive_work"] - energy["load_work"] - energy["dissipated"]
+    return float(np.max(np.abs(stored - supplied)))

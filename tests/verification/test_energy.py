@@ -9,7 +9,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from checks import conservation_drift
+from checks import conservation_drift, ledger_error
 from rotors import free_rotor
 from rotorsweep.analysis.dynamics import reduce
 from rotorsweep.analysis.reduction import modal_basis
@@ -65,9 +65,7 @@ def test_energy_ledger_closes_with_damping_drive_and_load(simulate, flexible, dr
     case = flexible(order=4, damping=20.0, kxy=2e3, drive=drive, run={"duration": 1.0, "rtol": 1e-10, "atol": 1e-12})
     res = simulate(case)
     e = res.energy
-    stored = e["kinetic"] + e["potential"] - e["kinetic"][0] - e["potential"][0]
-    supplied = e["drive_work"] - e["load_work"] - e["dissipated"]
-    error = np.max(np.abs(stored - supplied))
+    error = ledger_error(e)
     print(f"measured: ledger {drive['kind']}: error/drive {error / np.max(np.abs(e['drive_work'])):.1e}, "
           f"error/dissipated {error / e['dissipated'][-1]:.1e}")
     assert error < 1e-6 * np.max(np.abs(e["drive_work"]))

@@ -14,7 +14,7 @@ import math
 import numpy as np
 import pytest
 
-from checks import random_rotor_state
+from checks import ledger_error, random_rotor_state
 from rotors import flexible_rotor
 from rotorsweep.analysis.dynamics import reduce
 from rotorsweep.analysis.harmonic import steady_response
@@ -202,9 +202,7 @@ def test_energy_ledger_closes_with_both_damping_kinds(simulate, order):
     case["shaft"] |= {"rotating_damping": 2e-4, "stationary_damping": 5e-5}
     res = simulate(case)
     e = res.energy
-    stored = e["kinetic"] + e["potential"] - e["kinetic"][0] - e["potential"][0]
-    supplied = e["drive_work"] - e["load_work"] - e["dissipated"]
-    error = np.max(np.abs(stored - supplied))
+    error = ledger_error(e)
     print(f"measured: ledger order {order}: error/drive {error / np.max(np.abs(e['drive_work'])):.1e}, "
           f"error/dissipated {error / e['dissipated'][-1]:.1e}")
     assert error < 1e-6 * np.max(np.abs(e["drive_work"]))
